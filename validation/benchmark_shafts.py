@@ -8,7 +8,9 @@ Issue 11 asks for at most 2 x the rigid loop time. ``--exudyn`` adds the Exudyn 
 
 Usage::
 
-    python validation/benchmark_shafts.py [--repeat 3] [--exudyn]
+    python validation/benchmark_shafts.py [--repeat 3] [--exudyn] [--out validation/benchmark_shafts.json]
+
+The median loop times, each run's loop time and their ratio are printed and written to ``--out``.
 """
 
 from __future__ import annotations
@@ -22,6 +24,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from benchmark import _run_worker  # noqa: E402
 
+from exudyn_gearbox.files import write_text_atomically  # noqa: E402
+
 
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -29,6 +33,7 @@ def main(argv=None) -> dict:
     parser.add_argument("--t-end", type=float, default=2.0)
     parser.add_argument("--exudyn", action="store_true")
     parser.add_argument("--exudyn-t-end", type=float, default=0.2)
+    parser.add_argument("--out", default=str(Path(__file__).with_name("benchmark_shafts.json")))
     args = parser.parse_args(argv)
     for name in ("default", "flexible"):
         _run_worker("numpy", "numba", 0.01, name)  # fill numba's cache
@@ -47,7 +52,9 @@ def main(argv=None) -> dict:
         for name in ("default", "flexible"):
             r = _run_worker("exudyn", "-", args.exudyn_t_end, name)
             out[f"exudyn_{name}_us_per_step"] = r["simulate_s"] / r["steps"] * 1e6
-    print(json.dumps(out, indent=2))
+    text = json.dumps(out, indent=2)
+    print(text)
+    write_text_atomically(args.out, text + "\n", force=True)
     return out
 
 

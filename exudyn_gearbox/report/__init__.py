@@ -30,6 +30,7 @@ from exudyn_gearbox.errors import GearboxError
 from exudyn_gearbox.report import cases, gear_errors
 from exudyn_gearbox.report import html as html_writer
 from exudyn_gearbox.report.shafts_case import case_flexible_shafts
+from exudyn_gearbox.report.shafts_time import run_rigid_vs_beam
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 SPEEDS_HZ = (30.0, 40.0, 50.0, 60.0)
@@ -168,6 +169,8 @@ def _jobs_list(params, printed, default, st: ReportSettings) -> list[tuple[str, 
     )
     jobs.append(("gear_errors", 5 * (st.gear_errors_t_end * 1.5 + 0.5), gear_errors.run_gear_errors,
                  (params, st.gear_errors_t_end, st.dt)))
+    # eight runs, four of them with beam shafts (about 2 x the rigid cost), and four static solutions
+    jobs.append(("shafts_time", 8 * (st.t_end * 3.0 + 0.5) + 12.0, run_rigid_vs_beam, (st.t_end, st.dt)))
     jobs.sort(key=lambda j: -j[1])
     return jobs
 
@@ -367,7 +370,7 @@ def build_report(
             ("cross_model", ["cross_model"], cases.case_cross_model, results["cross_model"], tmp),
             ("mesh_stiffness", [], cases.case_mesh_stiffness, params, tmp),
             ("printed", ["printed"], cases.case_printed, results["printed"], tmp, pv("NUMERICS", {})),
-            ("flexible_shafts", [], case_flexible_shafts, tmp),
+            ("flexible_shafts", ["shafts_time"], case_flexible_shafts, tmp, results["shafts_time"]),
             ("gear_errors", ["gear_errors"], gear_errors.case_gear_errors, results["gear_errors"], tmp),
         ]
         case_list = [_case(cid, titles[cid], results, needs, fn, *args) for cid, needs, fn, *args in specs]

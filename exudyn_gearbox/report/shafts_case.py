@@ -6,7 +6,10 @@ static centre-distance error from the gear centres and from the inner rings with
 and the consistent mesh geometry, a Campbell diagram of the beam model, and the ROSS 2.3.0
 MultiRotor comparison of the stored linear
 case (``validation/ross_multirotor_reference.py``). The time runs of rigid against beam shafts
-(``validation/shafts_rigid_vs_beam.py``) are tabulated in ``docs/shafts.md``.
+come from the report job :func:`exudyn_gearbox.report.shafts_time.run_rigid_vs_beam` (the same
+functions as ``validation/shafts_rigid_vs_beam.py``): their RMS of Delta a and theta, the
+coupled against the decoupled mean stiffness (the paper's central claim) beside its
+quasi-static prediction, and the a_r1 spectra.
 """
 
 from __future__ import annotations
@@ -15,8 +18,19 @@ import json
 from importlib import resources
 from pathlib import Path
 
+from exudyn_gearbox.report.shafts_time import SPECTRUM_MAX_HZ
+
 ROSS_TOLERANCE = 0.02
 """Every mode below 3 kHz within 2 % of ROSS (issue 11)."""
+QUASI_STATIC_TOLERANCE = 0.2
+"""Allowed relative deviation of the coupled-minus-decoupled mean stiffness from its
+quasi-static prediction for the flexible set. The prediction takes Delta a at its static value;
+the run's Delta a fluctuates about its mean (RMS about a quarter of the mean for the flexible
+set), which shifts the mean of the (curved) k(Delta a) by the order of (RMS / mean)^2, about
+6 %, and the dynamic mean of Delta a may differ from the static one by a few per cent."""
+PREDICTION_FLOOR = 1e-4
+"""Predicted relative stiffness changes below this are not compared (the run's own sampling of
+the mesh period, 1e-5 s steps against 1.4 ms, leaves relative differences of this order)."""
 
 
 def _fmt(x: float, digits: int = 4) -> str:
@@ -60,8 +74,64 @@ def ross_comparison() -> dict:
             "max_abs_rel_diff": max(abs(r) for r in rel) if rel else float("nan")}
 
 
-def case_flexible_shafts(out_dir: Path) -> dict:
-    """The report case (same keys as the cases of :mod:`exudyn_gearbox.report.cases`)."""
+def plot_spectra(time_runs: dict, path: Path) -> None:
+    """a_r1 spectra of the coupled runs, rigid against beam shafts, f_m harmonics marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pairs = (("rigid, paper geometry", "beam, paper geometry"), ("rigid, consistent", "beam, consistent"))
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+    for ax, labels in zip(axes, pairs):
+        for label, colour, width in zip(labels[::-1], ("tab:red", "tab:blue"), (0.5, 0.8)):  # rigid on top
+            r = time_runs[label]
+            ax.semilogy(r["spectrum_hz"], r["spectrum_a_r1"], color=colour, lw=width, label=label)
+        f_m = time_runs[labels[0]]["mesh_frequency_hz"]
+        for k in range(1, int(SPECTRUM_MAX_HZ // f_m) + 1):
+            ax.axvline(k * f_m, color="0.6", lw=0.6, ls="--", zorder=0)
+        ax.set_ylabel("a_r1 amplitude [m/s^2]")
+        ax.set_ylim(bottom=1e-3)
+        ax.legend(loc="upper right", fontsize=8)
+        ax.grid(True, which="major", alpha=0.3)
+    axes[-1].set_xlabel("frequency [Hz]  (dashed: harmonics of the mesh frequency f_m)")
+    axes[-1].set_xlim(0.0, SPECTRUM_MAX_HZ)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def time_run_checks(time_runs: dict) -> dict:
+    """The time-run checks, each stated before it is evaluated (docs/shafts.md, section 7)."""
+    beam, rigid = time_runs["beam, consistent"], time_runs["rigid, paper geometry"]
+    predicted = beam["predicted_rel_change"]
+    measured = beam["coupled_minus_decoupled_mean_k_rel"]
+    agrees = abs(predicted) > PREDICTION_FLOOR and abs(measured / predicted - 1.0) < QUASI_STATIC_TOLERANCE
+    return {
+        "beam shafts, consistent geometry: coupled minus decoupled mean stiffness within 20 % of its "
+        "quasi-static prediction": bool(agrees),
+        "beam shafts: RMS Delta a above the rigid shafts' (paper geometry)":
+            bool(time_runs["beam, paper geometry"]["rms_delta_a_um"] > rigid["rms_delta_a_um"]),
+    }
+
+
+def _time_rows(time_runs: dict) -> list:
+    rows = []
+    for label, r in time_runs.items():
+        rows.append((label, f"{_fmt(r['rms_delta_a_um'], 3)} ({_fmt(r['mean_delta_a_um'], 3)})",
+                     _fmt(r["static_delta_a_um"], 3), _fmt(r["rms_theta_urad"], 3),
+                     _fmt(r["mean_k_n_per_m"], 5), f"{r['coupled_minus_decoupled_mean_k_rel']:+.2e}",
+                     f"{r['predicted_rel_change']:+.2e}", _fmt(r["rms_a_r1"], 4),
+                     f"{_fmt(r['a_r1_at_fm'], 4)} / {_fmt(r['a_r1_at_2fm'], 3)}"))
+    return rows
+
+
+def case_flexible_shafts(out_dir: Path, time_runs: dict | None = None) -> dict:
+    """The report case (same keys as the cases of :mod:`exudyn_gearbox.report.cases`).
+
+    ``time_runs`` is the result of :func:`exudyn_gearbox.report.shafts_time.run_rigid_vs_beam`
+    (None: the time-run part is left out).
+    """
     from exudyn_gearbox import modal
     from exudyn_gearbox.model.system import build_system
     from exudyn_gearbox.parameters import load_parameters
@@ -77,6 +147,15 @@ def case_flexible_shafts(out_dir: Path) -> dict:
         1.5 * static[("flexible", "consistent")]["delta_a_rings_um"]
     checks = {"ROSS MultiRotor: every mode below 3 kHz within 2 %": ok_ross,
               "beam shafts: Delta a at the gears exceeds that of the rings": bool(beam_dominates)}
+    figures = [{"file": "campbell_flexible.png", "caption": "Campbell diagram of the flexible set (beam "
+                "shafts): natural frequencies over the input speed, mesh frequency and harmonics (red), "
+                "shaft speeds (blue, green)."}]
+    if time_runs:
+        checks.update(time_run_checks(time_runs))
+        plot_spectra(time_runs, Path(out_dir) / "spectra_rigid_vs_beam.png")
+        figures.append({"file": "spectra_rigid_vs_beam.png", "caption": "Spectra of a_r1, coupled runs at the "
+                        "set's speed: rigid (blue) against beam shafts (red), with the paper's geometry (top) "
+                        "and the consistent one (bottom); dashed lines: f_m harmonics."})
     n = 8
     mode_rows = [(str(i + 1), _fmt(modes["default"][i]["frequency_hz"], 5), modes["default"][i]["description"],
                   _fmt(modes["flexible"][i]["frequency_hz"], 5), modes["flexible"][i]["description"])
@@ -99,11 +178,28 @@ def case_flexible_shafts(out_dir: Path) -> dict:
          "header": ("ROSS [Hz]", "this model [Hz]", "relative difference"), "rows": ross_rows,
          "text_columns": ()},
     ]
+    if time_runs:
+        tables.append({
+            "caption": "Time runs (numpy backend, RK4, after the start-up transient), coupled: RMS (mean) "
+                       "and static Delta a, RMS theta, mean mesh stiffness, its relative change against the "
+                       "decoupled run (the paper's central claim) and the quasi-static prediction of that "
+                       "change, RMS of a_r1 and its amplitudes at f_m and 2 f_m",
+            "header": ("variant", "Delta a RMS (mean) [um]", "static Delta a [um]", "theta RMS [urad]",
+                       "mean k_t [N/m]", "coupled / decoupled - 1", "quasi-static prediction",
+                       "a_r1 RMS [m/s^2]", "a_r1 at f_m / 2 f_m [m/s^2]"),
+            "rows": _time_rows(time_runs), "text_columns": (0,)})
     fc = static[("flexible", "consistent")]
     summary = (f"ROSS: {len(ross['rel_diff'])} modes below 3 kHz within {ross['max_abs_rel_diff'] * 100:.2f} %; "
                f"static Delta a with beam shafts and the consistent geometry {fc['delta_a_um']:.3g} um at the gears "
                f"against {fc['delta_a_rings_um']:.3g} um from the rings; with the paper's geometry "
                f"{static[('flexible', 'paper')]['delta_a_um']:.2g} um")
+    if time_runs:
+        b = time_runs["beam, consistent"]
+        summary += (f"; coupled minus decoupled mean stiffness {b['coupled_minus_decoupled_mean_k_rel']:+.2e} with "
+                    f"beam shafts and the consistent geometry (quasi-static prediction "
+                    f"{b['predicted_rel_change']:+.2e}), "
+                    f"{time_runs['rigid, paper geometry']['coupled_minus_decoupled_mean_k_rel']:+.1e} in the paper's "
+                    "rigid model")
     findings = [
         "The Timoshenko element converges to the exact pinned-pinned frequencies (tests/unit/test_timoshenko.py; "
         "docs/shafts.md, section 2).",
@@ -111,8 +207,11 @@ def case_flexible_shafts(out_dir: Path) -> dict:
         "Delta a stays a tenth of a micrometre with rigid and beam shafts alike. Inclined by the pressure angle, "
         "the line of centres gives a static Delta a of several micrometres, most of it shaft bending with beam "
         "shafts.",
-        "Time runs (rigid against beam, coupled against decoupled, 2 s): docs/shafts.md, section 7, from "
-        "validation/shafts_rigid_vs_beam.py.",
+        "Time runs (rigid against beam, coupled against decoupled): the last table and the spectra. The "
+        "quasi-static prediction of the coupled stiffness change is the mesh-period mean of the stiffness "
+        "table at the static Delta a and theta against that at 0: it holds where the shafts isolate the "
+        "bearings from the mesh excitation (beam), not with the rigid model's springs, whose large dynamic "
+        "bearing forces move the mean Delta a away from its static value in the bearing clearance.",
         "Checks: " + "; ".join(f"{k}: {'yes' if v else 'no'}" for k, v in checks.items()) + ".",
     ]
     verdict = "reproduced" if all(checks.values()) else ("partly" if any(checks.values()) else "not reproduced")
@@ -121,10 +220,10 @@ def case_flexible_shafts(out_dir: Path) -> dict:
         "claim": "issue 11: the centre-distance error that drives the coupling is mostly shaft bending, which the "
                  "rigid model cannot show; the beam model agrees with ROSS's MultiRotor",
         "verdict": verdict, "summary": summary, "findings": findings, "tables": tables,
-        "figures": [{"file": "campbell_flexible.png", "caption": "Campbell diagram of the flexible set (beam "
-                     "shafts): natural frequencies over the input speed, mesh frequency and harmonics (red), "
-                     "shaft speeds (blue, green)."}],
+        "figures": figures,
         "metrics": {"available": True, "modes_hz": {k: [m["frequency_hz"] for m in v] for k, v in modes.items()},
                     "static": {f"{k[0]}:{k[1]}": v for k, v in static.items()}, "ross": ross,
-                    "checks": checks},
+                    "checks": checks,
+                    "time_runs": {k: {n: x for n, x in v.items() if not n.startswith("spectrum_")}
+                                  for k, v in (time_runs or {}).items()}},
     }
