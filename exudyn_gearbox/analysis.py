@@ -48,6 +48,8 @@ import math
 import numpy as np
 from scipy.signal import find_peaks
 
+from exudyn_gearbox.signal import local_maxima
+
 # --- single lines ------------------------------------------------------------------------
 
 
@@ -175,7 +177,7 @@ def find_lines(
         limit = detection_factor(n_bins, p_fa) * floor
     else:
         limit = np.full(amp.shape, snr * noise_floor(spectrum, f_lo, f_hi) if threshold is None else threshold)
-    idx, _ = find_peaks(amp)
+    idx = local_maxima(amp)
     idx = idx[(f[idx] >= f_lo) & (f[idx] <= f_hi) & (amp[idx] >= limit[idx])]
     lines = []
     for i in idx:
