@@ -811,6 +811,11 @@ class GearboxParameters:
     toml : dict or None
         The nested TOML dict this set was built from (angles in degrees), kept by the loader;
         the override machinery reuses its degree values where they give the radians exactly.
+    paper_case : bool
+        The set is the paper's gearbox (top-level ``paper_case = true`` in the shipped
+        ``default`` and ``printed`` sets; not inherited by a set or file built over them, and
+        lost by any override): the validation report then runs the cases that compare with
+        the paper's printed values.
     """
 
     name: str = "default"
@@ -823,6 +828,7 @@ class GearboxParameters:
     sources: dict = field(default_factory=dict, compare=False)
     base: str = field(default="default", compare=False)
     toml: dict | None = field(default=None, repr=False, compare=False)
+    paper_case: bool = field(default=False, compare=False)
 
     def __post_init__(self) -> None:
         if len(self.bearings) < 1:

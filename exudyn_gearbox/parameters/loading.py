@@ -53,7 +53,7 @@ def _labels_of(bearings_raw: dict, origin: str) -> tuple[str, ...]:
             raise ParameterError(f"{origin}: unknown bearing {key!r}: bearings are labelled 1, 2, ... "
                                  f"consecutively (this set has {len(bearings_raw)} bearing tables)")
     return labels
-_TOP_LEVEL_KEYS = ("name", "base", "description", "gear", "shafts", "operating", "solver", "bearings")
+_TOP_LEVEL_KEYS = ("name", "base", "description", "paper_case", "gear", "shafts", "operating", "solver", "bearings")
 
 
 def _read_toml_text(text: str, origin: str) -> dict:
@@ -73,6 +73,7 @@ def _shipped_raw(name: str) -> dict:
         return raw
     merged = _merge(_shipped_raw(base), raw)
     merged["name"] = raw.get("name", name)
+    merged["paper_case"] = raw.get("paper_case", False)  # not inherited from the base set
     return merged
 
 
@@ -278,6 +279,7 @@ def parameters_from_dict(raw: dict, origin: str, *, base: str = "default") -> Ge
     return GearboxParameters(
         options=_model_options(switches, labels),
         name=str(raw.get("name", origin)),
+        paper_case=_coerce(raw.get("paper_case", False), bool, "paper_case"),
         bearings=tuple(bearings),
         sources=sources,
         base=base,
@@ -351,6 +353,7 @@ def load_parameters(spec: str | Path = "default") -> GearboxParameters:
     merged = _merge(base_raw, user)
     merged.pop("base", None)
     merged["name"] = user.get("name", path.stem)
+    merged["paper_case"] = user.get("paper_case", False)  # a user's file is not the paper's case unless it says so
     params = parameters_from_dict(merged, str(path), base=base_name)
     if isinstance(user_bearings, dict):
         _refuse_inner_supports(params, [f"bearings.{j}.{k}" for j, table in user_bearings.items()

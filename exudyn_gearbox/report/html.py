@@ -17,6 +17,7 @@ VERDICT_CLASSES = {
     "partly": "partly",
     "not reproduced": "no",
     "not available": "na",
+    "not run": "na",
 }
 
 STYLE = """
@@ -92,22 +93,36 @@ def paragraphs(texts) -> str:
     return "\n".join(f"<p>{esc(t)}</p>" for t in texts)
 
 
-def case_section(case: dict) -> str:
-    """One case: title with verdict, the paper's claim, the findings, tables, figures."""
-    verdict = case.get("verdict")
+def case_section(case) -> str:
+    """One case (a :class:`~exudyn_gearbox.report.protocol.CaseResult`): title with verdict,
+    the paper's claim, the findings, tables, figures, the time it took."""
+    verdict = case.verdict
     badge = verdict_badge(verdict) if verdict else ""
-    parts = [f'<h2 id="{esc(case["id"])}">{esc(case["title"])} {badge}</h2>']
-    if case.get("claim"):
-        parts.append(f'<div class="claim"><b>Claim.</b> {esc(case["claim"])}</div>')
+    parts = [f'<h2 id="{esc(case.id)}">{esc(case.title)} {badge}</h2>']
+    if case.claim:
+        parts.append(f'<div class="claim"><b>Claim.</b> {esc(case.claim)}</div>')
     lead = f"<b>Verdict: {esc(verdict)}.</b> " if verdict else ""
-    parts.append(f'<div class="found"><p>{lead}{esc(case["summary"])}</p>{paragraphs(case.get("findings", []))}</div>')
-    for t in case.get("tables", []):
-        parts.append(table(t["header"], t["rows"], t.get("caption"), tuple(t.get("text_columns", (0,)))))
-    for f in case.get("figures", []):
-        parts.append(figure(f["file"], f["caption"]))
-    for extra in case.get("html", []):
+    parts.append(f'<div class="found"><p>{lead}{esc(case.summary)}</p>{paragraphs(case.findings)}</div>')
+    for t in case.tables:
+        parts.append(table(t.header, t.rows, t.caption, tuple(t.text_columns)))
+    for f in case.figures:
+        parts.append(figure(f.file, f.caption))
+    for extra in case.html:
         parts.append(str(extra))
+    if case.time_s:
+        parts.append(f'<p class="meta">Time: {esc(time_text(case.time_s))}.</p>')
     return "\n".join(parts)
+
+
+def time_text(time_s: dict) -> str:
+    """``simulations 12.3 s (worker wall time), evaluation and figures 1.2 s``."""
+    sim, ev = time_s.get("simulations"), time_s.get("evaluate_render")
+    parts = []
+    if sim:
+        parts.append(f"simulations {sim:.1f} s (summed worker wall time; runs shared with other cases included)")
+    if ev is not None:
+        parts.append(f"evaluation and figures {ev:.1f} s")
+    return ", ".join(parts) or "none"
 
 
 def page(title: str, body: str) -> str:
@@ -118,18 +133,12 @@ def page(title: str, body: str) -> str:
     )
 
 
-def write_index(path: Path, title: str, intro: list[str], cases: list[dict], meta_rows) -> Path:
+def write_index(path: Path, title: str, intro: list[str], cases: list, meta_rows) -> Path:
     """Write ``index.html``: summary table of verdicts, then one section per case."""
     body = [f"<h1>{esc(title)}</h1>", paragraphs(intro)]
     body.append(table(["setting", "value"], meta_rows, caption="Build", text_columns=(0, 1)))
-    rows = [
-        (
-            Raw(f'<a href="#{esc(c["id"])}">{esc(c["title"])}</a>'),
-            verdict_badge(c["verdict"]) if c.get("verdict") else "",
-            c["summary"],
-        )
-        for c in cases
-    ]
+    rows = [(Raw(f'<a href="#{esc(c.id)}">{esc(c.title)}</a>'), verdict_badge(c.verdict) if c.verdict else "",
+             c.summary) for c in cases]
     body.append(table(["case", "verdict", "summary"], rows, caption="Verdicts", text_columns=(0, 1, 2)))
     body.extend(case_section(c) for c in cases)
     path.write_text(page(title, "\n".join(body)), encoding="utf-8")

@@ -41,11 +41,15 @@ IN_FLIGHT_PER_WORKER = 2
 WARM_STEPS = 10
 
 
-def run_case(params, channels, sample_rate, backend: str = "numpy") -> dict:
+def run_case(params, channels, sample_rate, backend: str = "numpy", reduce=None) -> dict:
     """Simulate one case on a worker; return its arrays, or its error (never raises).
 
     Returns ``{"time", "channels": {name: array}, "metadata", "wall_time_s", "worker",
-    "parameter_hash"}``, or the same with ``"error"`` (one line) and no arrays.
+    "parameter_hash"}``, or the same with ``"error"`` (one line) and no arrays. With
+    ``reduce`` (a picklable ``reduce(result) -> object``, e.g. a module-level function) the
+    run is reduced in the worker and ``"reduced"`` holds its value instead of the arrays and
+    metadata (a 2 s run at 1e-5 s holds about 120 MB of channels); an exception in ``reduce``
+    is an ``"error"`` like a failed run. ``channels`` None keeps every channel.
     """
     from exudyn_gearbox.outputs import OutputSpec
     from exudyn_gearbox.simulation import simulate
@@ -54,7 +58,10 @@ def run_case(params, channels, sample_rate, backend: str = "numpy") -> dict:
     start = time.perf_counter()
     out = {"worker": _worker_name(), "parameter_hash": parameter_hash(params)}
     try:
-        result = simulate(params, backend=backend, outputs=OutputSpec(tuple(channels), sample_rate))
+        result = simulate(params, backend=backend,
+                          outputs=OutputSpec(None if channels is None else tuple(channels), sample_rate))
+        if reduce is not None:
+            return out | {"reduced": reduce(result), "wall_time_s": time.perf_counter() - start}
     except GearboxError as exc:
         return out | {"error": str(exc), "wall_time_s": time.perf_counter() - start}
     except Exception as exc:  # noqa: BLE001 - a case's failure is recorded, the sweep goes on

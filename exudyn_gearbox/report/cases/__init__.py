@@ -1,0 +1,14 @@
+"""The report's cases, one module each (protocol: :mod:`exudyn_gearbox.report.protocol`).
+
+:data:`CASES` is the order of the report. Paper cases (``PAPER = True``) run only on a set
+marked ``paper_case``; the others run on any set.
+"""
+
+from __future__ import annotations
+
+from exudyn_gearbox.report.cases import (convergence, cross_model, deviations, fig6, mesh_stiffness, orbits,
+                                         printed, spectra, tables)
+from exudyn_gearbox.report.cases.legacy import FLEXIBLE_SHAFTS, GEAR_ERRORS
+
+CASES = (fig6, spectra, tables, orbits, convergence, cross_model, mesh_stiffness, printed, FLEXIBLE_SHAFTS,
+         GEAR_ERRORS, deviations)
