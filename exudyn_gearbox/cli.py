@@ -735,7 +735,8 @@ def _add_compare(sub) -> None:
 def _add_report(sub) -> None:
     p = sub.add_parser("report", help="build the validation report (HTML + metrics.json)")
     p.add_argument("--params", default="default",
-                   help="parameter set the cases run with: default, printed or a .toml file (default: default)")
+                   help="parameter set the cases run with: default, printed or a .toml file (default: default); "
+                        "the paper's cases run only on a set marked paper_case (default, printed)")
     p.add_argument("--out", default="report", help="output folder (default: report)")
     p.add_argument("--jobs", type=_positive_int, default=None,
                    help="parallel worker processes (>= 1, default: all cores)")

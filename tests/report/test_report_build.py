@@ -87,15 +87,19 @@ def test_metrics_keys(quick_report):
             assert v["verdict"] != "not available", v
 
 
-def test_mesh_line_at_order_23(quick_report):
-    """f_m = z1 f_r1: the largest bin near f_m is within one bin of 23 f_r1 at every speed,
-    coupled and decoupled, i.e. at order 23 on the order axis."""
-    _, metrics, _ = quick_report
+def _check_mesh_line_at_order_z1(metrics, z1):
     lines = metrics["spectra"]["fm_line"]
     assert len(lines) == 8
     for run, line in lines.items():
-        assert abs(line["peak_bin_hz"] - 23 * line["f_r1_hz"]) <= line["resolution_hz"] + 1e-9, run
-        assert abs(line["order"] - 23.0) <= line["resolution_hz"] / line["f_r1_hz"], run
+        assert line["teeth_pinion"] == z1
+        assert abs(line["peak_bin_hz"] - z1 * line["f_r1_hz"]) <= line["resolution_hz"] + 1e-9, run
+        assert abs(line["order"] - z1) <= line["resolution_hz"] / line["f_r1_hz"], run
+
+
+def test_mesh_line_at_order_23(quick_report):
+    """f_m = z1 f_r1: the largest bin near f_m is within one bin of 23 f_r1 at every speed,
+    coupled and decoupled, i.e. at order 23 on the order axis."""
+    _check_mesh_line_at_order_z1(quick_report[1], 23)
 
 
 def test_decoupled_mean_stiffness_is_the_table_mean(quick_report):
@@ -116,3 +120,38 @@ def test_delta_a_moves_and_orders_are_finite(quick_report):
     for name, o in orders.items():
         for ch in ("y_pin", "a_r1"):
             assert o[ch] is not None and math.isfinite(o[ch]) and o[ch] > 0, (name, ch)
+
+
+USER_SET = """
+name = "my_gearbox"
+[gear]
+teeth_pinion = 27
+teeth_gear = 77
+[operating]
+input_speed = 25.0
+"""
+GENERIC = ("fig8", "convergence", "cross_model", "mesh_stiffness", "flexible_shafts", "gear_errors")
+PAPER = ("fig6", "tables", "fig11", "printed")
+
+
+def test_user_set_builds_every_generic_case(tmp_path):
+    """A user's file with other tooth counts and speed: the generic cases are built on it (f_m
+    at order z1 = 27 at the speeds 25, 33.3, 41.7, 50 Hz), the paper's cases are not run and say
+    why, and the report is labelled with the file's name and what it overrides."""
+    toml = tmp_path / "my.toml"
+    toml.write_text(USER_SET, encoding="utf-8")
+    out = tmp_path / "report"
+    metrics = build_report(str(toml), out_dir=out, jobs=2, quick=True)
+    verdicts = {v["id"]: v for v in metrics["verdicts"]}
+    for cid in GENERIC:
+        assert verdicts[cid]["verdict"] in ("reproduced", "partly", "not reproduced"), verdicts[cid]
+    for cid in PAPER:
+        assert verdicts[cid]["verdict"] == "not run"
+        assert "not the paper's case" in verdicts[cid]["summary"]
+    assert metrics["paper_case"] is False
+    assert metrics["settings"]["speeds_hz"] == pytest.approx([25.0, 100 / 3, 125 / 3, 50.0])
+    _check_mesh_line_at_order_z1(metrics, 27)
+    label = metrics["parameter_set_label"]
+    assert label.startswith("my_gearbox (over default:") and "gear.teeth_pinion" in label
+    html = (out / "index.html").read_text(encoding="utf-8")
+    assert "my_gearbox" in html and "default (all corrections)" not in html

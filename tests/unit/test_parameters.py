@@ -224,3 +224,21 @@ def test_cli_bad_params_prints_one_line_no_traceback(tmp_path, run_cli):
     assert "Traceback" not in proc.stderr
     assert proc.stderr.strip().startswith("error: gear.mass_gear")
     assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_paper_case_flag(tmp_path):
+    """paper_case: true in the shipped default and printed sets, not inherited by flexible (built
+    over default) nor by a user's file, which may set it; lost by an override."""
+    from exudyn_gearbox.simulation import with_overrides
+
+    assert load_parameters("default").paper_case and load_parameters("printed").paper_case
+    assert not load_parameters("flexible").paper_case
+    user = tmp_path / "u.toml"
+    user.write_text("[operating]\ninput_speed = 40.0\n", encoding="utf-8")
+    assert not load_parameters(user).paper_case
+    user.write_text("paper_case = true\n", encoding="utf-8")
+    assert load_parameters(user).paper_case
+    assert not with_overrides(load_parameters("default"), speed_hz=40.0).paper_case
+    user.write_text('paper_case = "yes"\n', encoding="utf-8")
+    with pytest.raises(ParameterError, match="paper_case"):
+        load_parameters(user)

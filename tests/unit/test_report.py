@@ -39,3 +39,66 @@ def test_markdown_renderer():
     assert headings == [(1, "Title", "title"), (2, "1. Part `a`", "1-part-a")]
     assert '<h2 id="1-part-a">1. Part <code>a</code></h2>' in body
     assert '<td class="text">x | y</td>' in body
+
+
+def _fake_case(case_id, paper=False, fn=None, fail=False):
+    """A case module of the protocol (report/protocol.py) without simulations."""
+    from types import SimpleNamespace
+
+    from exudyn_gearbox.report.protocol import CaseResult, Figure, Task
+
+    def evaluate(ctx, outputs):
+        if fail:
+            raise RuntimeError("broken")
+        return CaseResult(case_id, case_id.upper(), verdict="reproduced", summary=str(sorted(outputs.values())))
+
+    return SimpleNamespace(ID=case_id, TITLE=case_id.upper(), PAPER=paper,
+                           run=lambda ctx: [Task((case_id,), fn or pow, (2, 3))],
+                           evaluate=evaluate, render=lambda ctx, outputs, result: [Figure("f.png", "c")])
+
+
+def _boom(*_):
+    raise ValueError("no run")
+
+
+def test_run_cases_protocol(tmp_path):
+    """A paper case on a set that is not the paper's case is "not run" with the reason; a
+    failed task or a raising case is "not available" with the error; the others are built
+    from their own outputs, with their times."""
+    from exudyn_gearbox.parameters import load_parameters
+    from exudyn_gearbox.report.context import ReportContext, ReportSettings, is_paper_case, set_label
+    from exudyn_gearbox.report.runner import run_cases
+    from exudyn_gearbox.simulation import with_overrides
+
+    params = with_overrides(load_parameters("default"), {"gear.teeth_pinion": 25})
+    assert not is_paper_case(params) and is_paper_case(load_parameters("default"))
+    assert set_label(params) == "default (over default: gear.teeth_pinion)"
+    ctx = ReportContext(params, ReportSettings.quick_settings(), tmp_path, False, set_label(params))
+    cases = [_fake_case("a"), _fake_case("p", paper=True), _fake_case("b", fn=_boom), _fake_case("c", fail=True)]
+    results, outputs = run_cases(ctx, cases, workers=1)
+    by = {r.id: r for r in results}
+    assert by["a"].verdict == "reproduced" and by["a"].summary == "[8]" and by["a"].figures[0].file == "f.png"
+    assert set(by["a"].time_s) == {"simulations", "evaluate_render"}
+    assert by["p"].verdict == "not run" and "not the paper's case" in by["p"].summary
+    assert by["b"].verdict == "not available" and "ValueError: no run" in by["b"].summary
+    assert by["c"].verdict == "not available" and "RuntimeError: broken" in by["c"].summary
+    assert ("p",) not in outputs
+
+
+def test_legacy_case_adapter(tmp_path):
+    """A case function in the old dict form becomes a CaseResult with typed tables and figures."""
+    from types import SimpleNamespace
+
+    from exudyn_gearbox.report.protocol import LegacyCase
+
+    def old(value, out_dir):
+        return {"id": "old", "title": "Old", "claim": "c", "verdict": "partly", "summary": f"v = {value}",
+                "findings": ["f"], "tables": [{"caption": "t", "header": ("a",), "rows": [(1,)]}],
+                "figures": [{"file": "x.png", "caption": "x"}], "metrics": {"v": value}}
+
+    case = LegacyCase("old", "Old", old, args=lambda ctx, outputs: (outputs[("k",)],))
+    ctx = SimpleNamespace(out_dir=tmp_path)
+    result = case.evaluate(ctx, {("k",): 7})
+    assert (result.id, result.verdict, result.summary, result.metrics) == ("old", "partly", "v = 7", {"v": 7})
+    assert result.tables[0].header == ("a",) and result.tables[0].text_columns == (0,)
+    assert case.render(ctx, {}, result)[0].file == "x.png"

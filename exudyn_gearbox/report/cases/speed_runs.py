@@ -17,8 +17,10 @@ from exudyn_gearbox.report.cases._common import SIGNAL, truncate
 from exudyn_gearbox.report.protocol import Task
 from exudyn_gearbox.signal import default_transient
 
-SPEC_MESH_HARMONICS = 3.5
-"""The spectra a worker returns reach 3.5 f_m (the former 80 orders for z1 = 23)."""
+SPEC_MESH_HARMONICS = 80 / 23
+"""The spectra a worker returns reach 3.48 f_m: the 80 orders of the paper's z1 = 23, short of
+the subharmonic line 7 f_m / 2 (which would otherwise enter the strongest-lines table at the
+band's edge)."""
 
 
 def speed_tasks(ctx, aligned: bool = False) -> list[Task]:
