@@ -12,7 +12,7 @@ from exudyn_gearbox.report.protocol import CaseResult
 
 
 def not_paper_reason(ctx) -> str:
-    return (f"not run: the parameter set {ctx.label} is not the paper's case (only a shipped set marked "
+    return (f"the parameter set {ctx.label} is not the paper's case (only a shipped set marked "
             "paper_case = true, without overrides, is); this case compares with the paper's printed values, "
             "which belong to the paper's gearbox")
 

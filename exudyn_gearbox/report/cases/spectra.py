@@ -195,7 +195,7 @@ def evaluate(ctx, outputs) -> CaseResult:
     summary = (
         f"f_m and 2 f_m dominate; sidebands around f_m at {base:g} Hz: spacing "
         f"{fmt(c30['spacing_hz'], 5)} Hz = {c30['match'] or 'no candidate'} "
-        f"({'paper' if ctx.paper_case else 'the paper claims for its gearbox'}: f_r1 = {rc['f_r1']:g} Hz), "
+        f"({'paper' if ctx.paper_case else 'the paper claim, on this set'}: f_r1 = {rc['f_r1']:g} Hz), "
         f"summed {fmt(c30['summed_amplitude'], 3)} coupled vs {fmt(d30['summed_amplitude'], 3)} decoupled m/s^2; "
         f"sideband sum over speed {trend}"
     )
