@@ -4,7 +4,7 @@ Run (about 1 min on this project's machine):
 
     python validation/gear_errors_study.py [--t-end 1.0]
 
-The expected signatures are stated in :mod:`exudyn_gearbox.report.gear_errors` (before the
+The expected signatures are stated in :mod:`exudyn_gearbox.report.cases.gear_errors` (before the
 numbers); this script runs that case's worker and prints its findings and table, then the
 f_m +- f_r1 lines for a pinion runout at the ISO 1328-1 runout tolerance F_rT of classes 6, 7
 and 8 (expected: in proportion to the runout, as a phase modulation of index 2 pi e / p_b).
@@ -16,7 +16,7 @@ import argparse
 
 from exudyn_gearbox.parameters import load_parameters
 from exudyn_gearbox.physics.gear_errors import iso1328_tolerances
-from exudyn_gearbox.report.gear_errors import case_gear_errors, family, run_gear_errors, run_lines
+from exudyn_gearbox.report.cases.gear_errors import evaluate_runs, family, run_gear_errors, run_lines
 
 
 def main() -> None:
@@ -25,13 +25,13 @@ def main() -> None:
     parser.add_argument("--dt", type=float, default=1e-5)
     args = parser.parse_args()
     params = load_parameters("default")
-    case = case_gear_errors(run_gear_errors(params, args.t_end, args.dt))
-    print(f"{case['title']}: {case['verdict']} ({case['summary']})")
-    for text in case["findings"]:
+    case = evaluate_runs(run_gear_errors(params, args.t_end, args.dt))
+    print(f"{case.title}: {case.verdict} ({case.summary})")
+    for text in case.findings:
         print(f"  {text}")
-    table = case["tables"][0]
-    print("  " + " | ".join(table["header"]))
-    for row in table["rows"]:
+    table = case.tables[0]
+    print("  " + " | ".join(table.header))
+    for row in table.rows:
         print("  " + " | ".join(row))
     g = params.gear
     print("pinion runout at the class's F_rT: f_m +- f_r1 and 2 f_m +- f_r1 of a_r1 [m/s^2]")

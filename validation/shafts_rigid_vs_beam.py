@@ -1,6 +1,6 @@
 """Rigid against beam shafts, and the paper's against the consistent mesh geometry (issue 11).
 
-Runs the report job :func:`exudyn_gearbox.report.shafts_time.run_rigid_vs_beam`: for each of
+Runs the report job :func:`exudyn_gearbox.report.cases.shafts_runs.run_rigid_vs_beam`: for each of
 four variants (default set: rigid shafts; ``flexible``: beam shafts; each with
 ``gear.mesh_geometry`` "paper" and "consistent"), coupled and decoupled, the paper's case
 (30 Hz, 30 N m, RK4 at 1e-5 s, ``--t-end``, default 2 s) on the numpy backend, and prints,
@@ -19,7 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from exudyn_gearbox.report.shafts_time import run_rigid_vs_beam
+from exudyn_gearbox.report.cases.shafts_runs import run_rigid_vs_beam
 
 
 def main(argv=None) -> dict:
@@ -27,7 +27,7 @@ def main(argv=None) -> dict:
     parser.add_argument("--t-end", type=float, default=2.0)
     parser.add_argument("--json")
     args = parser.parse_args(argv)
-    out = run_rigid_vs_beam(args.t_end, 1e-5)
+    out = run_rigid_vs_beam(args.t_end, 1e-5)["variants"]
     for label, c in out.items():
         c.pop("spectrum_hz", None)
         c.pop("spectrum_a_r1", None)

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from exudyn_gearbox.report import shafts_case, shafts_time
+from exudyn_gearbox.report.cases import flexible_shafts as shafts_case
+from exudyn_gearbox.report.cases import shafts_runs as shafts_time
 
 
 def _runs(measured: float, predicted: float, rms_rigid: float = 0.6, rms_beam: float = 2.0) -> dict:
@@ -37,9 +38,9 @@ def test_quasi_static_prediction_is_the_table_mean_difference():
     central difference at +-10 um, bounds it: |change| <= |slope| |Delta a| / k_bar + O(Delta a^2)."""
     from exudyn_gearbox.model.system import build_system
 
-    pred = shafts_time.quasi_static_stiffness_change("default", "paper")
+    pred = shafts_time.quasi_static_stiffness_change(shafts_time.variant_parameters("default", "paper"))
     assert abs(pred["static_delta_a_um"]) < 0.1
-    table = build_system(shafts_time.variant_parameters("default", "paper", "full", 1.0, 1e-5)).mesh_table
+    table = build_system(shafts_time.variant_parameters("default", "paper")).mesh_table
     phase = (np.arange(shafts_time.PHASE_SAMPLES) + 0.5) / shafts_time.PHASE_SAMPLES
     k0 = np.mean(table.stiffness(phase, 0.0))
     slope = (np.mean(table.stiffness(phase, 1e-5)) - np.mean(table.stiffness(phase, -1e-5))) / 2e-5

@@ -6,9 +6,8 @@ marked ``paper_case``; the others run on any set.
 
 from __future__ import annotations
 
-from exudyn_gearbox.report.cases import (convergence, cross_model, deviations, fig6, mesh_stiffness, orbits,
-                                         printed, spectra, tables)
-from exudyn_gearbox.report.cases.legacy import FLEXIBLE_SHAFTS, GEAR_ERRORS
+from exudyn_gearbox.report.cases import (convergence, cross_model, deviations, fig6, flexible_shafts, gear_errors,
+                                         mesh_stiffness, orbits, printed, spectra, tables)
 
-CASES = (fig6, spectra, tables, orbits, convergence, cross_model, mesh_stiffness, printed, FLEXIBLE_SHAFTS,
-         GEAR_ERRORS, deviations)
+CASES = (fig6, spectra, tables, orbits, convergence, cross_model, mesh_stiffness, printed, flexible_shafts,
+         gear_errors, deviations)

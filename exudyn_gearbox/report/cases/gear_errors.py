@@ -10,9 +10,9 @@ Expected before running (``docs/model.md``, sections 8 and 9):
   model's;
 * separation (``gear.contact_loss``, the paper's e_m): f_m falls and 2 f_m rises.
 
-The worker (:func:`run_gear_errors`) simulates and reduces; :func:`case_gear_errors` builds
-the case dict of :mod:`exudyn_gearbox.report.cases` (``validation/gear_errors_study.py`` runs
-the worker alone and prints it).
+A generic case (it runs on the report's set). The worker (:func:`run_gear_errors`) simulates
+and reduces; :func:`evaluate_runs` gives the :class:`~exudyn_gearbox.report.protocol.CaseResult`
+(``validation/gear_errors_study.py`` runs the worker alone and prints it). No figure.
 """
 
 from __future__ import annotations
@@ -22,6 +22,15 @@ import time as _time
 import numpy as np
 
 from exudyn_gearbox.physics.gear_errors import iso1328_tolerances
+from exudyn_gearbox.report.cases._common import checks_sentence, verdict
+from exudyn_gearbox.report.protocol import CaseResult, Table, Task
+
+ID = "gear_errors"
+TITLE = "Gear errors and tooth separation (issue 12)"
+PAPER = False
+CLAIM = ("Fig. 8 shows sidebands f_m +- f_r1, f_m +- 2 f_r1, 2 f_m +- f_r1, 2 f_m +- 2 f_r1 in the healthy "
+         "gearbox; the paper's model attributes them to the coupling.")
+KEY = ("gear_errors",)
 
 GRADE = 7
 SIDEBANDS = {"f_m - f_r1": (1, -1, "r1"), "f_m + f_r1": (1, 1, "r1"),
@@ -86,8 +95,21 @@ def family(sb: dict, name: str) -> float:
     return max(sb[name.replace("+", "-")], sb[name.replace("-", "+")])
 
 
-def case_gear_errors(res: dict, out_dir=None) -> dict:
-    """The report case from :func:`run_gear_errors` (``out_dir`` unused: no figure)."""
+def run(ctx) -> list[Task]:
+    t_end = ctx.settings.gear_errors_t_end
+    return [Task(KEY, run_gear_errors, (ctx.params, t_end, ctx.settings.dt), 5 * (t_end * 1.5 + 0.5))]
+
+
+def evaluate(ctx, outputs) -> CaseResult:
+    return evaluate_runs(outputs[KEY])
+
+
+def render(ctx, outputs, result) -> list:
+    return []
+
+
+def evaluate_runs(res: dict) -> CaseResult:
+    """The case from :func:`run_gear_errors`: checks, table, metrics."""
     runs = res["runs"]
     labels = list(runs)
     clean, pinion, gear, graded, separated = (runs[k] for k in labels)
@@ -101,12 +123,11 @@ def case_gear_errors(res: dict, out_dir=None) -> dict:
                                                and separated["harmonics"][1] > clean["harmonics"][1]),
     }
     reproduced = [name for name, ratio in fig8.items() if ratio >= 10]
-    verdict = "reproduced" if all(checks.values()) else ("partly" if any(checks.values()) else "not reproduced")
     rows = []
-    for label, run in runs.items():
-        sb = run["sidebands"]
-        rows.append((label, f"{100 * run['teeth_apart_fraction']:.3g} %", f"{run['min_mesh_force_n']:.4g}",
-                     ", ".join(f"{x:.4g}" for x in run["harmonics"]),
+    for label, run_ in runs.items():
+        sb = run_["sidebands"]
+        rows.append((label, f"{100 * run_['teeth_apart_fraction']:.3g} %", f"{run_['min_mesh_force_n']:.4g}",
+                     ", ".join(f"{x:.4g}" for x in run_["harmonics"]),
                      f"{family(sb, 'f_m + f_r1'):.3g}", f"{family(sb, 'f_m + 2 f_r1'):.3g}",
                      f"{family(sb, '2 f_m + f_r1'):.3g}", f"{family(sb, '2 f_m + 2 f_r1'):.3g}",
                      f"{family(sb, 'f_m + f_r2'):.3g}"))
@@ -121,23 +142,14 @@ def case_gear_errors(res: dict, out_dir=None) -> dict:
         f"3 f_m {h_c[0]:.4g}, {h_c[1]:.4g}, {h_c[2]:.4g} -> {h_s[0]:.4g}, {h_s[1]:.4g}, {h_s[2]:.4g} m/s^2. "
         f"The paper's mesh (no separation) has tensile tooth forces in "
         f"{100 * clean['tensile_fraction']:.3g} % of the steps (minimum {clean['min_mesh_force_n']:.4g} N).",
-        "Checks: " + "; ".join(f"{k}: {'yes' if v else 'no'}" for k, v in checks.items()) + ".",
+        checks_sentence(checks),
     ]
-    return {
-        "id": "gear_errors",
-        "title": "Gear errors and tooth separation (issue 12)",
-        "claim": "Fig. 8 shows sidebands f_m +- f_r1, f_m +- 2 f_r1, 2 f_m +- f_r1, 2 f_m +- 2 f_r1 in the "
-                 "healthy gearbox; the paper's model attributes them to the coupling.",
-        "verdict": verdict,
-        "summary": f"with ISO class {res['grade']} errors {len(reproduced)} of the {len(FIG8_LINES)} Fig. 8 "
-                   f"sidebands appear (>= 10 x); separation: teeth apart "
-                   f"{100 * separated['teeth_apart_fraction']:.3g} %",
-        "findings": findings,
-        "tables": [{"caption": f"a_r1 lines [m/s^2], {res['t_end_s']:g} s at dt = {res['dt_s']:g} s, larger of "
-                               "the two sidebands of each family",
-                    "header": ("run", "teeth apart", "min F_M [N]", "f_m, 2 f_m, 3 f_m", "f_m +- f_r1",
-                               "f_m +- 2 f_r1", "2 f_m +- f_r1", "2 f_m +- 2 f_r1", "f_m +- f_r2"),
-                    "rows": rows}],
-        "figures": [],
-        "metrics": {"runs": runs, "fig8_ratios": fig8, "fig8_reproduced": reproduced, "checks": checks},
-    }
+    table = Table(f"a_r1 lines [m/s^2], {res['t_end_s']:g} s at dt = {res['dt_s']:g} s, larger of the two "
+                  "sidebands of each family",
+                  ("run", "teeth apart", "min F_M [N]", "f_m, 2 f_m, 3 f_m", "f_m +- f_r1", "f_m +- 2 f_r1",
+                   "2 f_m +- f_r1", "2 f_m +- 2 f_r1", "f_m +- f_r2"), rows)
+    summary = (f"with ISO class {res['grade']} errors {len(reproduced)} of the {len(FIG8_LINES)} Fig. 8 "
+               f"sidebands appear (>= 10 x); separation: teeth apart "
+               f"{100 * separated['teeth_apart_fraction']:.3g} %")
+    return CaseResult(ID, TITLE, CLAIM, verdict(list(checks.values())), summary, findings, [table],
+                      metrics={"runs": runs, "fig8_ratios": fig8, "fig8_reproduced": reproduced, "checks": checks})
