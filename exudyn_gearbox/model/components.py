@@ -194,6 +194,14 @@ class ForceTerm:
     mask_kernel : str or None
         ``"module:function"`` giving the tooth-contact set (a mesh term; the aligned RK4 splits
         steps where it changes). At most one term of a system has one.
+    zone_kernel : str or None
+        ``"module:function"``, ``f(t, q, data, d0, idx, i0) -> int`` in [0, 63]: a set that
+        switches with time alone (which ball is over a spall); the aligned RK4 splits steps
+        where it changes too and passes the term its value frozen per sub-step (0: none).
+    switch_kernel : str or None
+        ``"module:function"``, ``f(t, q, v, data, d0, idx, i0, mask) -> int``: the state-
+        dependent switches of the term that has the ``mask_kernel`` (flanks of separating
+        teeth), which the aligned RK4 locates as state events (0: none).
     reference : str or None
         ``"module:function"`` of its readable plain-numpy reference,
         ``f(system, term, t, q, v) -> (forces on term.dofs, {aux name: value})``.
@@ -213,6 +221,8 @@ class ForceTerm:
     aux: tuple[Channel, ...] = ()
     mask_kernel: str | None = None
     reference: str | None = None
+    zone_kernel: str | None = None
+    switch_kernel: str | None = None
     gap_pairs: tuple[tuple[str, str], ...] = ()
     linear_standin: tuple[tuple[float, ...], float, float] | None = None
 
@@ -344,6 +354,8 @@ def assemble(components) -> Assembly:
         raise ValueError(f"force-term names must be unique: {[t.name for t in terms]}")
     if sum(t.mask_kernel is not None for t in terms) > 1:
         raise ValueError("at most one force term may define the tooth-contact set (mask_kernel)")
+    if any(t.switch_kernel is not None and t.mask_kernel is None for t in terms):
+        raise ValueError("a switch_kernel belongs to the term with the tooth-contact set (mask_kernel)")
     channels = _channels(dof_map, components, terms)
     return Assembly(components, dof_map, nodes, links, blocks, loads, terms, channels)
 

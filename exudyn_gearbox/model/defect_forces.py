@@ -19,6 +19,7 @@ import numpy as np
 from exudyn_gearbox._compiled import njit
 from exudyn_gearbox.layout import PackedLayout
 from exudyn_gearbox.model.forces import BEARING_LAYOUT, apply_ring_force, bearing_data
+from exudyn_gearbox.model.kernel_templates import ZONE_BITS
 from exudyn_gearbox.physics.bearing import bearing_force_with_defect
 from exudyn_gearbox.physics.bearing_defects import (
     LOCATION_CODE,
@@ -26,7 +27,9 @@ from exudyn_gearbox.physics.bearing_defects import (
     cage_angle_kernel,
     contact_radius,
     defect_drop,
+    defect_shape,
     effective_depth,
+    in_defect_zone,
     slip_table,
 )
 
@@ -92,37 +95,90 @@ def defect_data(bearing, hertz_constant: float, cage_speed: float, shaft_speed_h
 
 
 @njit(inline="always")
-def defective_bearing_contact_term(t, q, v, data, d0, idx, i0, out, aux, a0, mask):
-    """Ball-contact force of a bearing with a spall and/or cage slip; DOFs (x_s, y_s, x_p, y_p)."""
-    ixs, iys, ixp, iyp = idx[i0], idx[i0 + 1], idx[i0 + 2], idx[i0 + 3]
+def defect_geometry(t, data, d0):
+    """(cage angle [rad], ball 0's offset from a race spall [rad], race spall depth [m] (0: no
+    race spall), the spalled ball's spin angle [rad], the spalled ball (-1: none)) at time t."""
     cage = cage_angle_kernel(t, data[d0 + _B_PHASE], data[d0 + _B_SPEED], int(data[d0 + _SEED]),
                              data[d0 + _SLIP], data[d0 + _VAR], data[d0 + _STARTS:],
                              int(data[d0 + _NST]))
-    balls = int(data[d0 + _B_BALLS])
     location = data[d0 + _LOC]
-    half_width, depth = data[d0 + _HW], data[d0 + _DEPTH]
-    profile = int(data[d0 + _PROF])
     race_angle0 = 0.0
     race_depth = 0.0
+    psi = 0.0
     gap_ball = -1
-    ball_gap = 0.0
     if location == 1.0:    # outer race, fixed
         race_angle0 = cage - data[d0 + _ANG]
-        race_depth = depth
+        race_depth = data[d0 + _DEPTH]
     elif location == 2.0:  # inner race, turning with the shaft
         race_angle0 = cage - data[d0 + _ANG] - data[d0 + _RING] * t
-        race_depth = depth
+        race_depth = data[d0 + _DEPTH]
     elif location == 3.0:  # one ball: against the outer race at psi = 0, the inner at pi
         psi = data[d0 + _SPIN] * t + data[d0 + _ANG]
         gap_ball = int(data[d0 + _BALL])
-        ball_gap = (defect_drop(psi, half_width, depth, profile)
-                    + defect_drop(psi - math.pi, half_width, depth, profile))
+    return cage, race_angle0, race_depth, psi, gap_ball
+
+
+@njit(inline="always")
+def defective_bearing_contact_term(t, q, v, data, d0, idx, i0, out, aux, a0, mask):
+    """Ball-contact force of a bearing with a spall and/or cage slip; DOFs (x_s, y_s, x_p, y_p).
+
+    ``mask`` > 0 freezes which ball is over the spall (:func:`defect_zone_mask`, rk4-aligned);
+    otherwise (-1, 0) each ball's position decides."""
+    ixs, iys, ixp, iyp = idx[i0], idx[i0 + 1], idx[i0 + 2], idx[i0 + 3]
+    cage, race_angle0, race_depth, psi, gap_ball = defect_geometry(t, data, d0)
+    balls = int(data[d0 + _B_BALLS])
+    half_width, depth = data[d0 + _HW], data[d0 + _DEPTH]
+    profile = int(data[d0 + _PROF])
+    ball_gap = 0.0
+    zone_ball = -2
+    if gap_ball >= 0:
+        if mask <= 0:
+            ball_gap = (defect_drop(psi, half_width, depth, profile)
+                        + defect_drop(psi - math.pi, half_width, depth, profile))
+        elif mask == 2:
+            ball_gap = defect_shape(psi, half_width, depth, profile)
+        elif mask == 3:
+            ball_gap = defect_shape(psi - math.pi, half_width, depth, profile)
+    elif mask > 0:
+        zone_ball = mask - 2
     fx, fy = bearing_force_with_defect(
         q[ixs] - q[ixp], q[iys] - q[iyp], math.cos(cage), math.sin(cage), data[d0 + _B_PCOS],
         data[d0 + _B_PSIN], balls, data[d0 + _B_CLEAR], data[d0 + _B_KRE], data[d0 + _B_EXP],
         race_angle0, 2.0 * math.pi / balls, half_width, race_depth, profile, gap_ball, ball_gap,
+        zone_ball,
     )
     apply_ring_force(fx, fy, ixs, iys, ixp, iyp, out, aux, a0)
+
+
+@njit(inline="always")
+def defect_zone_mask(t, q, data, d0, idx, i0):
+    """Which ball is over the spall at time t, for rk4-aligned (a pure function of t).
+
+    1: none; 2 + i: ball i over a race spall; 2 (3): the spalled ball's spall faces the outer
+    (inner) race; 0 (nothing frozen) for more balls than :data:`ZONE_BITS` can number. A race
+    spall narrower than the ball spacing holds at most one ball (``check_defect``). The aligned
+    RK4 splits its steps where this changes, as it does where the tooth-contact set changes.
+    """
+    _, race_angle0, race_depth, psi, gap_ball = defect_geometry(t, data, d0)
+    half_width, depth = data[d0 + _HW], data[d0 + _DEPTH]
+    if depth == 0.0:
+        return 1
+    if gap_ball >= 0:
+        if in_defect_zone(psi, half_width):
+            return 2
+        if in_defect_zone(psi - math.pi, half_width):
+            return 3
+        return 1
+    if race_depth == 0.0:
+        return 1
+    balls = int(data[d0 + _B_BALLS])
+    if balls + 2 > (1 << ZONE_BITS) - 1:
+        return 0
+    pitch = 2.0 * math.pi / balls
+    for i in range(balls):
+        if in_defect_zone(race_angle0 + i * pitch, half_width):
+            return 2 + i
+    return 1
 
 
 def defective_bearing_term_reference(system, term, t: float, q: np.ndarray, v: np.ndarray):

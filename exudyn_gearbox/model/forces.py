@@ -135,6 +135,18 @@ MESH_HEADER = (
 MESH_AUX = ("delta_a", "misalignment", "mesh_stiffness", "mesh_force", "mesh_phase",
             "mesh_deflection", "mesh_contact")
 
+# Switch states of a separating mesh, frozen per sub-step by rk4-aligned (docs/model.md, section
+# 8, "Event location"): they share the int mask with the tooth-contact set (bits 0-12) and its
+# quarter flags (bits 29, 30 of physics.mesh_stiffness).
+MESH_FLANK_SHIFT = 13
+"""Bits 13 + 2 i, 14 + 2 i: the flank state of pair n_lo + i (0 apart, 1 drive, 2 back flank)."""
+MESH_MAX_PAIRS = 8
+"""Pairs whose flank states fit in the mask; with more the mesh reports no switch states."""
+MESH_SWITCHES = 1 << 31
+"""Set in a switch code of a separating mesh; in a mask: the flank and clip states are frozen."""
+MESH_CLIP = 1 << 32
+"""The total force (stiffness + damping) is clipped at zero on the side of the loaded flank."""
+
 
 def mesh_layout(table_size: int, teeth_pinion: int = 0, teeth_gear: int = 0) -> PackedLayout:
     """Layout of the mesh term's data: the header, the stiffness table's kernel data, then
@@ -296,15 +308,21 @@ def mesh_pair_sums(phase, cycle, delta_a, theta, delta, gap, data, d0, mask):
     (errors larger than the backlash); from the deflections, also when the model does not
     separate. NaN sums when
     |Delta a| is beyond the table.
+
+    code: the switch states at this (phase, delta) with a separating mesh (``MESH_SWITCHES``
+    and each pair's flank state, bits ``MESH_FLANK_SHIFT`` + 2 i; 0 without separation). A
+    ``mask`` with ``MESH_SWITCHES`` set freezes the flank states instead of testing the signs.
     """
     table = data[d0 + _M_TABLE:]
     if not table_covers(delta_a, table):
-        return np.nan, np.nan, 0.0, 0.0
+        return np.nan, np.nan, 0.0, 0.0, 0
     p, cycle_offset = unwrapped_phase(phase, mask)
     loa, lo, shift, sigma, cos2 = pair_geometry(delta_a, theta, table)
     n_lo, n_hi = pair_index_range(table)
     separate = data[d0 + _M_LOSS] != 0.0
     back = gap > 0.0
+    frozen = mask >= 0 and (mask & MESH_SWITCHES) != 0
+    code = MESH_SWITCHES if separate and n_hi - n_lo < MESH_MAX_PAIRS else 0
     k = 0.0
     k_load = 0.0
     s_load = 0.0
@@ -317,21 +335,24 @@ def mesh_pair_sums(phase, cycle, delta_a, theta, delta, gap, data, d0, mask):
         k += kp
         e = pair_error(data, d0, cycle + cycle_offset - n)
         d = delta - e
-        if d > 0.0:
+        flank = 1 if d > 0.0 else (2 if back and d < -gap else 0)
+        bit = MESH_FLANK_SHIFT + 2 * (n - n_lo)
+        if code != 0:
+            code |= flank << bit
+        if frozen:  # rk4-aligned: the sub-step's flank state, continued across the crossing
+            flank = (mask >> bit) & 3
+        if flank == 1:
             drive = True
-        elif back and d < -gap:
+        elif flank == 2:
             coast = True
-        if not separate:
+        if not separate or flank == 1:
             k_load += kp
             s_load += kp * e
-        elif d > 0.0:
-            k_load += kp
-            s_load += kp * e
-        elif back and d < -gap:
+        elif flank == 2:
             k_load += kp
             s_load += kp * (e - gap)
     contact = (2.0 if coast else 1.0) if drive else (-1.0 if coast else 0.0)
-    return k, k_load, s_load, contact
+    return k, k_load, s_load, contact, code
 
 
 @njit(inline="always")
@@ -372,13 +393,13 @@ def mesh_deflection(t, q, v, data, d0, idx, i0, e_run, de_run):
 
 
 @njit(inline="always")
-def mesh_term(t, q, v, data, d0, idx, i0, out, aux, a0, mask):
-    """Mesh force (Eq. 21-23), one deflection per tooth pair; aux (delta_a, misalignment,
-    mesh_stiffness, mesh_force, mesh_phase, mesh_deflection, mesh_contact).
+def mesh_state(t, q, v, data, d0, idx, i0, mask):
+    """The mesh force and what it depends on at (t, q, v): (F_M [N], Delta a [m], theta [rad],
+    k_t [N/m], phase [-], delta [m], contact [-], switch code) (:func:`mesh_term`).
 
-    F_M = sum over the loaded pairs of k_pair (delta - e_pair) + c_t (k_load / k_t) d(delta)/dt;
-    with separation the force is clipped at zero on the side of the loaded flank (no pull by
-    the damper). Without errors and separation this is k_t delta + c_t d(delta)/dt to the bit.
+    The switch code (:func:`mesh_pair_sums`, plus ``MESH_CLIP`` when the damper's pull is
+    clipped) is what the unfrozen force law picks at this state; a mask with
+    ``MESH_SWITCHES`` set freezes the flank and clip states (rk4-aligned's sub-steps).
     """
     # 1. shaft geometry
     delta_a, theta = mesh_shaft_geometry(q, data, d0, idx, i0)
@@ -391,8 +412,8 @@ def mesh_term(t, q, v, data, d0, idx, i0, out, aux, a0, mask):
     gap = 0.0
     if data[d0 + _M_JBN] > 0.0:
         gap = max(data[d0 + _M_JBN] + data[d0 + _M_JSLOPE] * da_mesh, 0.0)
-    k, k_load, s_load, contact = mesh_pair_sums(phase, cycle, da_mesh,
-                                                gain * theta, delta, gap, data, d0, mask)
+    k, k_load, s_load, contact, code = mesh_pair_sums(phase, cycle, da_mesh,
+                                                      gain * theta, delta, gap, data, d0, mask)
     # 3. force magnitude
     if data[d0 + _M_LOSS] == 0.0:
         force = (k_load * delta - s_load) + data[d0 + _M_CT] * ddelta
@@ -400,11 +421,37 @@ def mesh_term(t, q, v, data, d0, idx, i0, out, aux, a0, mask):
         force = 0.0
     else:
         force = (k_load * delta - s_load) + data[d0 + _M_CT] * (k_load / k) * ddelta
-        if (contact == 1.0 and force < 0.0) or (contact == -1.0 and force > 0.0):
+        clip = (contact == 1.0 and force < 0.0) or (contact == -1.0 and force > 0.0)
+        if clip and code != 0:
+            code |= MESH_CLIP
+        if mask >= 0 and (mask & MESH_SWITCHES) != 0:
+            clip = (mask & MESH_CLIP) != 0
+        if clip:
             force = 0.0
+    return force, delta_a, theta, k, phase, delta, contact, code
+
+
+@njit(inline="always")
+def mesh_term(t, q, v, data, d0, idx, i0, out, aux, a0, mask):
+    """Mesh force (Eq. 21-23), one deflection per tooth pair; aux (delta_a, misalignment,
+    mesh_stiffness, mesh_force, mesh_phase, mesh_deflection, mesh_contact).
+
+    F_M = sum over the loaded pairs of k_pair (delta - e_pair) + c_t (k_load / k_t) d(delta)/dt;
+    with separation the force is clipped at zero on the side of the loaded flank (no pull by
+    the damper). Without errors and separation this is k_t delta + c_t d(delta)/dt to the bit.
+    """
+    force, delta_a, theta, k, phase, delta, contact, _ = mesh_state(t, q, v, data, d0, idx, i0, mask)
     # 4. application to the DOFs
     apply_mesh_force(force, data, d0, idx, i0, out, aux, a0, delta_a, theta, k, phase, delta, contact)
 
+
+@njit(inline="always")
+def mesh_switch_code(t, q, v, data, d0, idx, i0, mask):
+    """Switch code of the mesh at (t, q, v) with the tooth-contact set ``mask`` frozen
+    (:func:`mesh_state`); 0 when the teeth do not separate (no state events)."""
+    if data[d0 + _M_LOSS] == 0.0:
+        return 0
+    return mesh_state(t, q, v, data, d0, idx, i0, mask)[7]
 
 
 # --- constant mesh stiffness (gear.mesh_model = "constant") -------------------------------

@@ -142,6 +142,8 @@ def bearing_component(label: str, bearing, hertz_constant: float, cage_speed: fl
                               f"{a[-1]} (on the outer ring)", "aux", f"{a}{j}") for a in BEARING_AUX),
             reference=reference,
             gap_pairs=((xs, xp), (ys, yp)),
+            zone_kernel=(None if b.defect is None
+                         else "exudyn_gearbox.model.defect_forces:defect_zone_mask"),
         ),),
         channels=(Channel(f"a_r{j}", "m/s^2", f"acceleration of bearing {j}'s resonator", "a", yr),),
         info={"bearing": b, "shaft_speed_hz": shaft_speed_hz, "hertz_constant": hertz_constant,
@@ -194,6 +196,7 @@ def gear_mesh(pinion: str, gear: str, pinion_supports, gear_supports, values: di
         name="mesh",
         kernel="exudyn_gearbox.model.forces:" + ("constant_mesh_term" if constant else "mesh_term"),
         mask_kernel=None if constant else "exudyn_gearbox.model.forces:mesh_contact_mask",
+        switch_kernel=None if constant else "exudyn_gearbox.model.forces:mesh_switch_code",
         dofs=(f"theta_{pinion}", f"theta_{gear}", f"y_{pinion}", f"y_{gear}") + supports,
         layout=layout,
         data=layout.pack(table=table_data, **pitch, **values),

@@ -5,7 +5,11 @@ For a list of force terms this writes one Python module that defines
 * ``nonlinear_forces(t, q, v, data, idx, out, aux, mask)``: every term's kernel called in
   turn with its data, index and aux offsets written in as constants;
 * ``contact_mask_at(t, q, data, idx)``: the tooth-contact set of the term that has one (0
-  when none has);
+  when none has), with the time-switched zone of each term that has a ``zone_kernel`` (a
+  spall) in the bits from ``kernel_templates.ZONE_SHIFT`` on (at most five such terms; a
+  further one is not frozen by rk4-aligned);
+* ``switch_state_at(t, q, v, data, idx, mask)``: the state-dependent switch code of the term
+  that has a ``switch_kernel`` (0 when none has), for rk4-aligned's event location;
 * ``N_AUX``, ``TERMS``, ``AUX_NAMES``;
 * the loops of :mod:`~exudyn_gearbox.model.kernel_templates` (accelerations, RK4, the Exudyn
   user-function body), compiled against these;
@@ -48,14 +52,29 @@ def kernel_source(terms) -> str:
     calls, aux_names = [], []
     d0 = i0 = a0 = 0
     mask_call = "    return 0"
+    switch_call = "    return 0"
+    zone_calls = []
     for t in terms:
         module, function = _split(t.kernel)
         imports.setdefault(module, set()).add(function)
-        calls.append(f"    {function}(t, q, v, data, {d0}, idx, {i0}, out, aux, {a0}, mask)  # {t.name}")
+        term_mask = "mask"
+        zone_shift = kernel_templates.ZONE_SHIFT + kernel_templates.ZONE_BITS * len(zone_calls)
+        if t.zone_kernel is not None and zone_shift + kernel_templates.ZONE_BITS <= 63:
+            z_module, z_function = _split(t.zone_kernel)
+            imports.setdefault(z_module, set()).add(z_function)
+            zone_calls.append(f"    m |= {z_function}(t, q, data, {d0}, idx, {i0}) << {zone_shift}"
+                              f"  # {t.name}")
+            term_mask = f"zone_bits(mask, {zone_shift})"
+        calls.append(f"    {function}(t, q, v, data, {d0}, idx, {i0}, out, aux, {a0}, {term_mask})"
+                     f"  # {t.name}")
         if t.mask_kernel is not None:
             m_module, m_function = _split(t.mask_kernel)
             imports.setdefault(m_module, set()).add(m_function)
             mask_call = f"    return {m_function}(t, q, data, {d0}, idx, {i0})  # {t.name}"
+        if t.switch_kernel is not None:
+            s_module, s_function = _split(t.switch_kernel)
+            imports.setdefault(s_module, set()).add(s_function)
+            switch_call = f"    return {s_function}(t, q, v, data, {d0}, idx, {i0}, mask)  # {t.name}"
         aux_names.extend(ch.key for ch in t.aux)
         d0 += t.layout.size
         i0 += len(t.dofs)
@@ -90,8 +109,16 @@ def kernel_source(terms) -> str:
         "",
         "@njit",
         "def contact_mask_at(t, q, data, idx):",
-        '    """Tooth-contact set at (t, q) (0: no mesh term)."""',
-        mask_call,
+        '    """Tooth-contact set at (t, q) (0: no mesh term), and the terms\' time-switched zones."""',
+        *([mask_call] if not zone_calls else
+          [mask_call.replace("    return ", "    m = ", 1), "    if m < 0:", "        return m",
+           *zone_calls, "    return m"]),
+        "",
+        "",
+        "@njit",
+        "def switch_state_at(t, q, v, data, idx, mask):",
+        '    """State-dependent switch code at (t, q, v) with the contact set ``mask`` (0: none)."""',
+        switch_call,
     ]
     for function in kernel_templates.TEMPLATES:
         decorator = '@njit(inline="always")' if function.__name__ in kernel_templates.INLINED else "@njit"

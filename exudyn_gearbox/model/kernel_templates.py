@@ -17,7 +17,9 @@ Arguments shared by the functions:
   in CSR form;
 * ``data``, ``idx``: the force terms' packed data and DOF indices
   (:attr:`GearboxSystem.force_data`, :attr:`GearboxSystem.force_index`);
-* ``mask``: -1, or the frozen tooth-contact set.
+* ``mask``: -1, or the frozen tooth-contact set (bits 0-30), the mesh's frozen switch states
+  (bits 13-28, 31, 32: :mod:`~exudyn_gearbox.model.forces`) and the spall zones (bits from
+  ZONE_SHIFT).
 """
 
 from __future__ import annotations
@@ -58,8 +60,21 @@ _X_IDX = EXUDYN_INT_HEADER.offset("idx")
 _X_NIDX = EXUDYN_INT_HEADER.offset("n_idx")
 STATUS_OK, STATUS_DIVERGED, STATUS_PROGRESS = 0, 1, 2
 
+# --- rk4-aligned: frozen zones and state events -------------------------------------------
+ZONE_SHIFT = 33
+"""First bit of the time-switched zones (spalls) in the mask; bits 0-32 belong to the mesh."""
+ZONE_BITS = 6
+"""Bits of one term's zone value in the mask (values 0 ... 63)."""
+EVENT_TOLERANCE = 1e-10
+"""A state event is bracketed to this fraction of the step dt: the sub-step that ends at it
+overshoots the crossing by at most EVENT_TOLERANCE dt (about 34 bisections of a step)."""
+MAX_EVENTS_PER_STEP = 16
+"""State events located per step at most; the rest of a step with more (chattering) is taken
+with the switch states of its sub-step starts, unlocated."""
+
 CONSTANTS = tuple(name for name in list(globals()) if name.startswith("_X_")) + (
-    "STATUS_OK", "STATUS_DIVERGED", "STATUS_PROGRESS")
+    "STATUS_OK", "STATUS_DIVERGED", "STATUS_PROGRESS", "ZONE_SHIFT", "ZONE_BITS",
+    "EVENT_TOLERANCE", "MAX_EVENTS_PER_STEP")
 """Module constants the templates use (imported by the generated module)."""
 
 
@@ -160,6 +175,13 @@ def rk4_substep(t, h, q, v, lin, data, idx, mask, acc0, aux, work):
         v[i] += h6 * (acc0[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i])
 
 
+def zone_bits(mask, shift):
+    """A term's frozen zone value from the mask (bits shift ... shift + ZONE_BITS); -1 if none."""
+    if mask < 0:
+        return -1
+    return (mask >> shift) & ((1 << ZONE_BITS) - 1)
+
+
 def rk4_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, aligned, limits, store_every,
               q_sel, v_sel, a_sel, aux_sel, out_q, out_v, out_a, out_aux, store0):
     """Advance n_steps from step index n0 (time t0 + n0 dt); store every store_every-th state.
@@ -168,12 +190,23 @@ def rk4_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, aligned, limits, store_
     the result is a contiguous row, with no copy); likewise velocities (v_sel), accelerations
     (a_sel) and auxiliary outputs (aux_sel).
 
+    ``aligned``: each step is split where the tooth-contact set or a spall zone changes (time
+    switches, located by bisection on time with Delta a frozen at the sub-step start), and the
+    set is frozen per sub-step. With state-dependent switches (:func:`switch_state_at`: the
+    flanks of separating teeth), their states at the sub-step start are frozen too, and when the
+    state at a sub-step's end has other switch states, the sub-step is retaken from its saved
+    start with lengths bisected until the first crossing is bracketed to EVENT_TOLERANCE dt;
+    the sub-step that ends just past it is taken and the switches are re-read there.
+
     Returns (status, step, dof): status 0 ok, 1 non-finite, 2 out of range.
     """
     n = q.shape[0]
     acc = np.empty(n)
     aux = np.empty(N_AUX)
     work = np.empty((9, n))
+    q_start = np.empty(n)
+    v_start = np.empty(n)
+    tol = EVENT_TOLERANCE * dt
     store = store0
     for s in range(n_steps):
         step = n0 + s
@@ -189,22 +222,60 @@ def rk4_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, aligned, limits, store_
             for k in range(aux_sel.shape[0]):
                 out_aux[k, store] = aux[aux_sel[k]]
             store += 1
-        # aligned: split [t, t + dt] where the tooth-contact set changes, located by bisection
-        # with Delta a frozen at its value at the sub-step start; freeze the set per sub-step.
-        # One call site of rk4_substep for both methods (it is inlined: one copy).
+        # One call site of rk4_substep for both methods and for the event search (it is
+        # inlined: one copy).
         ta = t
         t_step_end = t + dt
+        tb = t_step_end
+        h = dt
+        mask = -1
+        contact = -1
+        code = 0
+        events = 0
+        searching = False
+        lo = 0.0
+        hi = 0.0
         while True:
-            if aligned:
+            if aligned and not searching:
                 tb = next_contact_change(ta, t_step_end, q, data, idx)
                 h = tb - ta
-                mask = contact_mask_at(ta + 0.5 * h, q, data, idx)
+                contact = contact_mask_at(ta + 0.5 * h, q, data, idx)
+                mask = contact
+                code = 0
+                if contact >= 0 and events < MAX_EVENTS_PER_STEP:
+                    code = switch_state_at(ta, q, v, data, idx, contact)
+                if code != 0:
+                    mask = contact | code
+                    for i in range(n):
+                        q_start[i] = q[i]
+                        v_start[i] = v[i]
                 acceleration(ta, q, v, lin, data, idx, mask, acc, aux)
-            else:
-                tb = t_step_end
-                h = dt
-                mask = -1
             rk4_substep(ta, h, q, v, lin, data, idx, mask, acc, aux, work)
+            if code != 0:
+                changed = switch_state_at(ta + h, q, v, data, idx, contact) != code
+                if searching:
+                    if changed:
+                        hi = h
+                    else:
+                        lo = h
+                elif changed:
+                    searching = True
+                    lo = 0.0
+                    hi = h
+                if searching:
+                    if hi - lo > tol or not changed:
+                        h = 0.5 * (lo + hi) if hi - lo > tol else hi
+                        for i in range(n):
+                            q[i] = q_start[i]
+                            v[i] = v_start[i]
+                        continue
+                    # located: the state is at ta + hi, at most tol past the first crossing
+                    searching = False
+                    events += 1
+                    ta += h
+                    if not ta < t_step_end:
+                        break
+                    continue
             ta = tb
             if not aligned or not ta < t_step_end:
                 break
@@ -282,11 +353,11 @@ def exudyn_force(t, q, v, buf, ints):
             ints[_X_STATUS] = STATUS_PROGRESS
 
 
-TEMPLATES = (stage_acceleration, acceleration, next_contact_change, rk4_substep, rk4_chunk,
-             aux_history, exudyn_force)
+TEMPLATES = (stage_acceleration, acceleration, next_contact_change, rk4_substep, zone_bits,
+             rk4_chunk, aux_history, exudyn_force)
 """Functions compiled in each generated kernel module, in this order."""
 
-INLINED = ("stage_acceleration", "rk4_substep")
+INLINED = ("stage_acceleration", "rk4_substep", "zone_bits")
 """Templates compiled with numba's ``inline="always"``, as the fused ``nonlinear_forces`` is:
 inlined into their callers at numba's level, so that an RK4 step is mostly one function. A
 call of a compiled function costs an NRT reference-count increment and decrement of most of
@@ -308,4 +379,9 @@ def nonlinear_forces(t, q, v, data, idx, out, aux, mask):  # pragma: no cover
 
 def contact_mask_at(t, q, data, idx):  # pragma: no cover
     """Stand-in: the generated module's tooth-contact set of the system's mesh term."""
+    raise NotImplementedError("compiled only inside a generated kernel module")
+
+
+def switch_state_at(t, q, v, data, idx, mask):  # pragma: no cover
+    """Stand-in: the generated module's switch code of the term with state events."""
     raise NotImplementedError("compiled only inside a generated kernel module")

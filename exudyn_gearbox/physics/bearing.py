@@ -43,7 +43,7 @@ from exudyn_gearbox._compiled import njit
 import numpy as np
 
 from exudyn_gearbox.parameters.core import BearingParams
-from exudyn_gearbox.physics.bearing_defects import defect_drop
+from exudyn_gearbox.physics.bearing_defects import defect_drop, defect_shape
 
 __all__ = [
     "BearingFrequencies",
@@ -512,13 +512,13 @@ def bearing_force_rotating(dx: float, dy: float, cos_cage: float, sin_cage: floa
     recurrence's round-off, about Z * 1e-16, is far below the model's accuracy.
     """
     return bearing_force_with_defect(dx, dy, cos_cage, sin_cage, cos_pitch, sin_pitch, balls,
-                                     clearance, k_re, exponent, 0.0, 0.0, 0.0, 0.0, 0, -1, 0.0)
+                                     clearance, k_re, exponent, 0.0, 0.0, 0.0, 0.0, 0, -1, 0.0, -2)
 
 
 @njit(inline="always")
 def bearing_force_with_defect(dx, dy, cos_cage, sin_cage, cos_pitch, sin_pitch, balls, clearance,
                               k_re, exponent, race_angle0, pitch, half_width, race_depth, profile,
-                              gap_ball, ball_gap):
+                              gap_ball, ball_gap, zone_ball):
     """:func:`bearing_force_rotating` with a localized defect: extra clearance of each ball [m].
 
     Ball i (at cage angle + i pitch) gets ``defect_drop(race_angle0 + i pitch, half_width,
@@ -526,6 +526,9 @@ def bearing_force_with_defect(dx, dy, cos_cage, sin_cage, cos_pitch, sin_pitch, 
     spall's centre, ``race_depth`` 0 switches it off) and ball ``gap_ball`` also ``ball_gap``
     (a spall on that ball; -1: none). Without a defect the arithmetic is the healthy bearing's
     operation for operation, so a spall of zero size gives the same forces to the bit.
+    ``zone_ball``: -2, each ball's position decides whether it is over a race spall; >= -1, the
+    zone is frozen (rk4-aligned): only ball ``zone_ball`` (-1: none) is, with the profile
+    continued beyond the edges (:func:`~exudyn_gearbox.physics.bearing_defects.defect_shape`).
     """
     fx = 0.0
     fy = 0.0
@@ -535,7 +538,10 @@ def bearing_force_with_defect(dx, dy, cos_cage, sin_cage, cos_pitch, sin_pitch, 
     for i in range(balls):
         eps = dx * c + dy * s - clearance
         if race_depth != 0.0:
-            eps -= defect_drop(race_angle0 + i * pitch, half_width, race_depth, profile)
+            if zone_ball < -1:
+                eps -= defect_drop(race_angle0 + i * pitch, half_width, race_depth, profile)
+            elif i == zone_ball:
+                eps -= defect_shape(race_angle0 + i * pitch, half_width, race_depth, profile)
         if i == gap_ball:
             eps -= ball_gap
         if eps > 0.0:

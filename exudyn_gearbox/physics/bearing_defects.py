@@ -180,16 +180,39 @@ def cage_angle_kernel(t, phase, cage_speed, seed, slip, variation, starts, n_sta
 
 # --------------------------------------------------------------------------- spall drop
 @njit(inline="always")
+def _wrapped(rel_angle):
+    """``rel_angle`` [rad] wrapped into [-pi, pi)."""
+    return rel_angle - 2.0 * math.pi * math.floor(rel_angle / (2.0 * math.pi) + 0.5)
+
+
+@njit(inline="always")
+def in_defect_zone(rel_angle, half_width):
+    """Whether angular offset ``rel_angle`` [rad] from the spall's centre (any multiple of
+    2 pi) lies over the spall of half angular width ``half_width`` [rad] (edges outside)."""
+    u = _wrapped(rel_angle)
+    return -half_width < u < half_width
+
+
+@njit(inline="always")
+def defect_shape(rel_angle, half_width, depth, profile):
+    """The drop profile [m] at ``rel_angle`` without the test for the spall's edges: inside the
+    spall it is :func:`defect_drop`; beyond the edges it continues the profile smoothly (what
+    rk4-aligned uses within a sub-step that ends at an edge, so that the stage evaluations of
+    that sub-step see one smooth force)."""
+    u = _wrapped(rel_angle)
+    if profile == 1:
+        return depth * math.cos(0.5 * math.pi * u / half_width)
+    return depth
+
+
+@njit(inline="always")
 def defect_drop(rel_angle, half_width, depth, profile):
     """Extra clearance [m] at angular offset ``rel_angle`` [rad] from the spall's centre (any
     multiple of 2 pi), half angular width ``half_width`` [rad], ``profile`` code of
     :data:`PROFILE_CODE`."""
-    u = rel_angle - 2.0 * math.pi * math.floor(rel_angle / (2.0 * math.pi) + 0.5)
-    if depth == 0.0 or not -half_width < u < half_width:
+    if depth == 0.0 or not in_defect_zone(rel_angle, half_width):
         return 0.0
-    if profile == 1:
-        return depth * math.cos(0.5 * math.pi * u / half_width)
-    return depth
+    return defect_shape(rel_angle, half_width, depth, profile)
 
 
 def defect_drop_reference(rel_angle, half_width: float, depth: float, profile: str):

@@ -35,6 +35,11 @@ def run_case(name: str) -> dict[str, np.ndarray]:
         # before it (no separation, no errors)
         params = with_overrides(base, SEPARATION, t_end=0.03)
         channels = CHANNELS + SEPARATION_CHANNELS
+    elif name == "rk4_aligned_coupled_30hz":
+        # rk4-aligned on the healthy model without separation: no state events, so the event
+        # location must leave it to the bit (stored before it was added)
+        params = with_overrides(base, t_end=0.03, method="rk4-aligned")
+        channels = CHANNELS
     else:
         coupling = {"rk4_coupled_30hz": "full", "rk4_decoupled_30hz": "none"}[name]
         params = with_overrides(base, t_end=0.03, coupling=coupling)
@@ -50,6 +55,8 @@ SEPARATION = {"gear.backlash": 2e-5, "gear.errors.iso1328_grade": 6}
 """20 um, below e_o = 30 um: the run starts on the back flanks (delta(0) = -e_o), so that the
 case covers both flanks and the gap (the sourced backlash, 133 um, is never reached in 0.03 s)."""
 SEPARATION_CHANNELS = ("mesh_contact", "mesh_deflection")
-CASES = ("mesh_stiffness_table", "rk4_coupled_30hz", "rk4_decoupled_30hz", "rk4_separation_30hz")
-PRE_CHANGE_CASES = ("rk4_coupled_30hz", "rk4_decoupled_30hz")
-"""Cases stored before the per-pair mesh (issue 12): they must reproduce to the bit."""
+CASES = ("mesh_stiffness_table", "rk4_coupled_30hz", "rk4_decoupled_30hz", "rk4_separation_30hz",
+         "rk4_aligned_coupled_30hz")
+PRE_CHANGE_CASES = ("rk4_coupled_30hz", "rk4_decoupled_30hz", "rk4_aligned_coupled_30hz")
+"""Cases stored before the per-pair mesh (issue 12), and before rk4-aligned's event location
+(``rk4_aligned_coupled_30hz``): they must reproduce to the bit."""
