@@ -5,7 +5,9 @@
 * ``rk4-aligned``: the same, but each step is split where the set of tooth pairs in contact
   changes (located by bisection, with Delta a frozen at the sub-step start), and within each
   sub-step the contact set is frozen. A mesh-stiffness jump then never falls inside a stage,
-  which restores fourth order (``docs/model.md``, "Numerics").
+  which restores fourth order (``docs/model.md``, "Numerics"). Spall edges are located the
+  same way, and the state events of separating teeth (a flank closing or opening) by retaking
+  the sub-step at bisected lengths (``docs/model.md`` section 8, "Event location").
 * ``radau``, ``bdf``: :func:`scipy.integrate.solve_ivp` with the compiled right-hand side,
   for stiff sets such as ``printed``; output sampled every ``dt``.
 * ``engine="python"`` runs RK4 on the plain-numpy right-hand side

@@ -7,6 +7,7 @@ justified where it is used below.
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -134,16 +135,63 @@ def test_paper_case_two_seconds(default_params):
         assert value < TOLERANCES["time_response_max_rel_diff"], ch
 
 
+def _spall(location):
+    keys = {"location": location, "angle_deg": 90.0, "width": 1e-3, "depth": 5e-6,
+            "profile": "rectangular"}
+    if location == "ball":
+        keys.update(angle_deg=0.0, ball=0)
+    return {f"bearings.1.defect.{k}": v for k, v in keys.items()}
+
+
+# one switched-on feature each (issues 12 and 13), and whether the teeth separate
+FEATURES = {
+    "contact_loss": ({"gear.contact_loss": True}, True),
+    "backlash": ({"gear.backlash": 1.33e-4}, True),
+    "runout": ({"gear.errors.runout_pinion": 23e-6, "gear.errors.runout_gear": 28e-6}, False),
+    "pitch_deviations": ({"gear.errors.pitch_deviations_pinion":
+                          [8.6e-6 * math.sin(2.0 * math.pi * i / 23) for i in range(23)]}, False),
+    "iso1328_grade": ({"gear.errors.iso1328_grade": 6}, False),
+    "outer_spall": (_spall("outer"), False),
+    "inner_spall": (_spall("inner"), False),
+    "ball_spall": (_spall("ball"), False),
+}
+
+
+@pytest.mark.parametrize("feature", list(FEATURES))
+def test_time_response_agrees_with_each_feature_switched_on(default_params, feature):
+    """Exudyn RK44 against numpy RK4 over 20 ms with one feature on. Without separation only
+    round-off separates them (tolerance 1e-6, measured below 1e-11 over 0.2 s); with separating
+    teeth 100 x the divergence of two numpy runs whose e_o differs by one ulp (computed by
+    compare_time_response itself: the impacts amplify round-off, and the two backends'
+    round-off differs)."""
+    from exudyn_gearbox.parameters import override_parameters
+
+    settings, separates = FEATURES[feature]
+    params = override_parameters(default_params, settings)
+    data = compare_time_response(build_system(params), t_end=0.02, dt=1e-5)
+    worst = max(data["time_response_max_rel_diff"].values())
+    assert worst < data["time_response_tolerance"], data["time_response_max_rel_diff"]
+    if separates:
+        assert data["time_response"]["roundoff_divergence_one_ulp_e_o"] is not None
+    else:
+        assert data["time_response_tolerance"] == TOLERANCES["time_response_max_rel_diff"]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("settings, separates", [
     ({"gear.errors.iso1328_grade": 6}, False),
     ({"gear.backlash": 1.33e-4, "gear.errors.iso1328_grade": 6}, True),
+    *(FEATURES[f] for f in ("contact_loss", "runout", "pitch_deviations", "outer_spall",
+                            "inner_spall", "ball_spall")),
 ])
 def test_comparison_passes_with_gear_errors_and_separation(default_params, settings, separates):
-    """Issue 12: with ISO class 6 errors every check passes as for the default set; with
-    separating teeth the same-integrator tolerance is 100 x the one-ulp divergence of e_o
-    (measured 4.2e-4 of a_r1 over 0.2 s, Exudyn-numpy 1.1e-4), and the implicit check is skipped
-    with its reason (generalized-alpha stops at the first hard impact)."""
+    """Issues 12 and 13: with gear errors or a spall every check passes as for the default set
+    (measured for the spalls, runout, pitch: time responses within 6e-14 of a_r1 and 4e-12 of
+    theta_pin over 0.2 s, generalized-alpha within its error bound); with separating teeth the
+    same-integrator tolerance is 100 x the one-ulp divergence of e_o (measured 4.2e-4 of a_r1
+    over 0.2 s with backlash + class 6, Exudyn-numpy 1.1e-4; contact loss 3.8e-6 and 4.6e-6),
+    and the implicit check is skipped with its reason (generalized-alpha stops at the first
+    hard impact)."""
     from exudyn_gearbox.parameters import override_parameters
 
     out = run_comparison(override_parameters(default_params, settings), t_end=0.2, dt=1e-5)

@@ -159,8 +159,11 @@ def test_spall_changes_the_force_where_a_ball_is_over_it():
     assert 0.0 < f_f < 0.5 * f_h
 
 
-def test_spall_of_size_zero_equals_healthy_bit_for_bit():
-    params = with_overrides(BASE, t_end=0.01)
+@pytest.mark.parametrize("method", ["rk4", "rk4-aligned"])
+def test_spall_of_size_zero_equals_healthy_bit_for_bit(method):
+    # rk4-aligned: a zero-size spall's zone never changes (defect_zone_mask is 1), so the
+    # steps are split as for the healthy model and the frozen zone gives the healthy forces
+    params = with_overrides(BASE, t_end=0.01, method=method)
     healthy = numpy_backend.simulate(build_system(params), params.solver)
     for defect in (spall("outer", depth=0.0), spall("ball", width=0.0, ball=2)):
         faulty_system = build_system(with_bearing(params, defect=defect))
