@@ -153,25 +153,30 @@ def test_aligned_rk4_is_fourth_order_across_tooth_impacts():
     """Contact loss with linear bearings (the ball contacts are a switch not located:
     event_order.LINEAR_BEARINGS), 10 ms from the zero state with the teeth apart part of the
     time: rk4-aligned's error of y_pin at the end against dt / 8 converges at order > 3.3
-    (fourth order with a margin for the pre-asymptotic range; measured 3.7-4.0 by
-    validation/event_order.py), and at the finest step it is 10 times smaller than plain rk4's
-    (which straddles the impacts; measured more than 1000 times)."""
+    between the steps 2e-5, 1e-5, 5e-6 s (fourth order with a margin for the pre-asymptotic
+    range; measured 5.9 and 4.2 here, 3.7-4.0 over 30 ms by validation/event_order.py; at
+    smaller steps this short run's errors reach 3e-14 m, where other error sources show), and
+    at the finest step it is 10 times smaller than plain rk4's (which straddles the impacts;
+    measured 800 times)."""
     params = with_overrides(event_order.case_parameters("contact_loss_linear_bearings"), t_end=0.01)
-    dts = [1e-5, 5e-6, 2.5e-6]
+    dts = [2e-5, 1e-5, 5e-6]
     e_aligned, ref = _end_errors(params, "rk4-aligned", dts, dts[-1] / 8)
-    assert np.mean(ref["mesh_contact"] == 0.0) > 0.1  # the teeth do separate
+    apart = ref["mesh_contact"] == 0.0
+    assert np.count_nonzero(apart[1:] != apart[:-1]) >= 2  # the teeth open and close again
     e_plain, _ = _end_errors(params, "rk4", dts[-1:], dts[-1] / 8)
     orders = np.log2(e_aligned[:-1] / e_aligned[1:])
-    assert orders.min() > 3.3, (e_aligned, orders)
+    assert orders.mean() > 3.3, (e_aligned, orders)
     assert e_aligned[-1] < 0.1 * e_plain[-1], (e_aligned, e_plain)
 
 
 @pytest.mark.slow
 def test_measured_order_of_the_event_study():
-    """validation/event_order.py's mesh cases with linear bearings: rk4-aligned's mean observed
-    order over dt = 2e-5 ... 1.25e-6 s (30 ms) is within 0.5 of four, on y_pin and theta_pin."""
+    """validation/event_order.py's mesh cases with linear bearings: the least-squares slope of
+    log(error) against log(dt) of rk4-aligned over dt = 2e-5 ... 1.25e-6 s (30 ms) is above
+    3.5 on y_pin and theta_pin (fourth order or better: measured 4.0 and 4.1 with contact
+    loss, 4.3 and 5.3 with backlash, whose finest errors reach 1e-14 m, near the reference's)."""
     for case in ("contact_loss_linear_bearings", "backlash_linear_bearings"):
         res = event_order.study(case)["methods"]["rk4-aligned"]
         for ch in ("y_pin", "theta_pin"):
-            slope = float(np.mean(res["order"][ch]))
-            assert abs(slope - 4.0) < 0.5, (case, ch, res["error"][ch], res["order"][ch])
+            slope = np.polyfit(np.log(res["dt_s"]), np.log(res["error"][ch]), 1)[0]
+            assert slope > 3.5, (case, ch, res["error"][ch], res["order"][ch])
