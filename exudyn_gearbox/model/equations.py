@@ -144,6 +144,7 @@ def mesh_quantities_reference(system, t: float, q: np.ndarray, v: np.ndarray, te
     de_run = e1 * w1 * math.cos(psi1) - e2 * w2 * math.cos(psi2)
     da_mesh = gain * (delta_a - e1 * math.cos(psi1) - e2 * math.cos(psi2))
     ns, ks = system.mesh_table.pairs(phase, da_mesh, gain * theta)
+    ks = _cracked_pair_stiffness(system, phase, cycle, da_mesh, gain * theta, ns, ks)
     k = float(np.sum(ks)) if len(ks) else (0.0 if abs(da_mesh) <= system.mesh_table.delta_a_max
                                            else math.nan)
     w = 2 * math.pi * f_m
@@ -190,6 +191,24 @@ def mesh_quantities_reference(system, t: float, q: np.ndarray, v: np.ndarray, te
         frozenset(flanks), 2.0)
     return {"delta_a": delta_a, "misalignment": theta, "mesh_stiffness": k, "mesh_force": force,
             "mesh_phase": phase, "mesh_deflection": delta, "mesh_contact": contact}
+
+
+def _cracked_pair_stiffness(system, phase, cycle, delta_a, theta, ns, ks):
+    """k_pair of the pairs ``ns`` with the one that holds the cracked tooth (pair number
+    cycle - n, tooth (cycle - n) mod z of the cracked gear) taken from the cracked-tooth table
+    (``docs/faults.md``); ``ks`` unchanged without a crack or with depth 0."""
+    crack = system.params.gear.crack
+    if crack is None or crack.depth == 0.0:
+        return ks
+    from exudyn_gearbox.physics.mesh_stiffness import build_mesh_stiffness_table
+    from exudyn_gearbox.physics.tooth_crack import teeth_of
+
+    o = system.params.options
+    cracked = build_mesh_stiffness_table(system.params.gear, tooth_model=o.tooth_model,
+                                         tooth_torsion=o.tooth_torsion, crack=crack)
+    by_pair = dict(zip(*(list(x) for x in cracked.pairs(phase, delta_a, theta))))
+    z = teeth_of(system.params.gear, crack.member)
+    return np.array([by_pair[n] if (cycle - int(n)) % z == crack.tooth else kp for n, kp in zip(ns, ks)])
 
 
 def _centres_and_slopes_reference(system, s):

@@ -131,18 +131,25 @@ MESH_HEADER = (
     ("runout_phase_gear", 1),    # [rad]
     ("pitch_offset", 1),       # offset of the pitch-error blocks from the term's start; 0: none
     ("base_pitch", 1),         # p_b = 2 pi r_b1 / z1 [m]
+    ("crack_offset", 1),       # offset of the cracked-tooth table from the term's start; 0: none
+    ("crack_teeth", 1),        # tooth count of the gear with the cracked tooth [-]
+    ("crack_tooth", 1),        # index of the cracked tooth [-]
 )
 MESH_AUX = ("delta_a", "misalignment", "mesh_stiffness", "mesh_force", "mesh_phase",
             "mesh_deflection", "mesh_contact")
 
 
-def mesh_layout(table_size: int, teeth_pinion: int = 0, teeth_gear: int = 0) -> PackedLayout:
+def mesh_layout(table_size: int, teeth_pinion: int = 0, teeth_gear: int = 0,
+                crack_size: int = 0) -> PackedLayout:
     """Layout of the mesh term's data: the header, the stiffness table's kernel data, then
     (when the gears have pitch errors) the errors along the line of action of each tooth of
-    the pinion and of the gear (``pitch_pinion``, ``pitch_gear``; 0 teeth: no blocks)."""
+    the pinion and of the gear (``pitch_pinion``, ``pitch_gear``; 0 teeth: no blocks), then
+    (with a cracked tooth) the kernel data of the cracked-tooth table (``crack_table``)."""
     blocks = MESH_HEADER + (("table", table_size),)
     if teeth_pinion or teeth_gear:
         blocks += (("pitch_pinion", teeth_pinion), ("pitch_gear", teeth_gear))
+    if crack_size:
+        blocks += (("crack_table", crack_size),)
     return PackedLayout(blocks)
 
 
@@ -174,6 +181,9 @@ _M_PH1 = _MESH.offset("runout_phase_pinion")
 _M_PH2 = _MESH.offset("runout_phase_gear")
 _M_PITCH = _MESH.offset("pitch_offset")
 _M_PB = _MESH.offset("base_pitch")
+_M_CRACK = _MESH.offset("crack_offset")
+_M_CRACK_Z = _MESH.offset("crack_teeth")
+_M_CRACK_TOOTH = _MESH.offset("crack_tooth")
 _M_TABLE = _MESH.offset("table")
 
 
@@ -284,10 +294,22 @@ def pair_error(data, d0, k_pair):
 
 
 @njit(inline="always")
+def pair_table(data, d0, table, k_pair):
+    """The stiffness table of tooth pair number k_pair: the cracked-tooth table when the pair
+    holds the cracked tooth (tooth k_pair mod z of its gear, as :func:`pair_error` numbers
+    them), else ``table`` (always, without a crack)."""
+    off = int(data[d0 + _M_CRACK])
+    if off != 0 and int(k_pair) % int(data[d0 + _M_CRACK_Z]) == int(data[d0 + _M_CRACK_TOOTH]):
+        return data[d0 + off:]
+    return table
+
+
+@njit(inline="always")
 def mesh_pair_sums(phase, cycle, delta_a, theta, delta, gap, data, d0, mask):
     """Sums over the tooth pairs in the contact set: (k_t, k_load, s_load, contact).
 
-    k_t [N/m] sums k_pair over the pairs in the set (the mesh stiffness). The pairs that carry
+    k_t [N/m] sums k_pair over the pairs in the set (the mesh stiffness; the pair that holds
+    a cracked tooth takes its k_pair from the cracked-tooth table, :func:`pair_table`). The pairs that carry
     load (all of them without separation; with separation those whose own deflection
     delta - e_pair closes the drive flank, > 0, or, with backlash, the back flank,
     < -gap) give k_load = sum k_pair [N/m] and s_load = sum k_pair x offset [N], offset =
@@ -313,9 +335,10 @@ def mesh_pair_sums(phase, cycle, delta_a, theta, delta, gap, data, d0, mask):
     for n in range(n_lo, n_hi + 1):
         if not pair_in_set(table, p, n, shift, lo, mask):
             continue
-        kp = pair_stiffness(table, p, n, shift, loa, sigma, cos2)
+        pair = cycle + cycle_offset - n
+        kp = pair_stiffness(pair_table(data, d0, table, pair), p, n, shift, loa, sigma, cos2)
         k += kp
-        e = pair_error(data, d0, cycle + cycle_offset - n)
+        e = pair_error(data, d0, pair)
         d = delta - e
         if d > 0.0:
             drive = True

@@ -172,7 +172,7 @@ def rigid_shaft(name: str, rotor: str, body: str, bearings, torsional_stiffness:
 
 def gear_mesh(pinion: str, gear: str, pinion_supports, gear_supports, values: dict,
               table_data, mean_stiffness: float, constant: bool = False,
-              pitch_blocks: dict | None = None) -> Component:
+              pitch_blocks: dict | None = None, crack: dict | None = None) -> Component:
     """The mesh force term between gear bodies ``pinion`` and ``gear`` (DOF labels).
 
     ``pinion_supports`` and ``gear_supports`` are each two (x, y) DOF-name pairs: the shaft
@@ -181,14 +181,19 @@ def gear_mesh(pinion: str, gear: str, pinion_supports, gear_supports, values: di
     ``mean_stiffness`` [N/m] makes the linear stand-in of the static-equilibrium start.
     ``constant``: the constant-stiffness mesh (``gear.mesh_model = "constant"``), whose table
     block is the one value ``mean_stiffness``; ``pitch_blocks`` the per-tooth errors
-    ``pitch_pinion``, ``pitch_gear`` [m] (none: no pitch errors).
+    ``pitch_pinion``, ``pitch_gear`` [m] (none: no pitch errors); ``crack`` the cracked tooth's
+    ``crack_table`` (kernel data of its table), ``crack_teeth`` and ``crack_tooth`` (none: healthy).
     """
     if constant:
         table_data = [mean_stiffness]
     pitch = dict(pitch_blocks or {})
+    crack = dict(crack or {})
     layout = mesh_layout(len(table_data), len(pitch.get("pitch_pinion", ())),
-                         len(pitch.get("pitch_gear", ())))
-    values = dict(values, pitch_offset=float(layout.offset("pitch_pinion")) if pitch else 0.0)
+                         len(pitch.get("pitch_gear", ())), len(crack.get("crack_table", ())))
+    values = dict(values, pitch_offset=float(layout.offset("pitch_pinion")) if pitch else 0.0,
+                  crack_offset=float(layout.offset("crack_table")) if crack else 0.0,
+                  crack_teeth=0.0, crack_tooth=0.0)
+    values.update(crack)
     supports = tuple(n for pair in tuple(pinion_supports) + tuple(gear_supports) for n in pair)
     term = ForceTerm(
         name="mesh",
@@ -247,7 +252,7 @@ def paper_components(params, derived) -> list[Component]:
         gear_mesh("pin", "ge", [(f"x_s{j}", f"y_s{j}") for j in input_bearings],
                   [(f"x_s{j}", f"y_s{j}") for j in output_bearings], derived["mesh_values"],
                   derived["mesh_table_data"], derived["mesh_mean_stiffness"], constant,
-                  derived.get("mesh_pitch_blocks")),
+                  derived.get("mesh_pitch_blocks"), derived.get("mesh_crack")),
     ]
 
 
@@ -271,5 +276,5 @@ def _beam_shafts_and_mesh(params, derived, input_bearings, output_bearings,
         gear_mesh("pin", "ge", [("x_pin", "y_pin"), ("sx_pin", "sy_pin")],
                   [("x_ge", "y_ge"), ("sx_ge", "sy_ge")], derived["mesh_values"],
                   derived["mesh_table_data"], derived["mesh_mean_stiffness"], constant,
-                  derived.get("mesh_pitch_blocks")),
+                  derived.get("mesh_pitch_blocks"), derived.get("mesh_crack")),
     ]

@@ -376,6 +376,24 @@ def _mesh_pitch_blocks(params, errors) -> dict:
     return out
 
 
+def _mesh_crack_block(params) -> dict:
+    """The cracked-tooth blocks of the mesh data (empty without a crack or with depth 0, so
+    that those runs are the healthy model to the bit): the kernel data of the table whose
+    ``crack.member`` rows are the cracked tooth's, its tooth count and the tooth index."""
+    from exudyn_gearbox.physics.tooth_crack import check_crack, teeth_of
+
+    crack = params.gear.crack
+    if crack is None:
+        return {}
+    check_crack(params.gear, crack, params.options.tooth_model)
+    if crack.depth == 0.0:
+        return {}
+    table = build_mesh_stiffness_table(params.gear, tooth_model=params.options.tooth_model,
+                                       tooth_torsion=params.options.tooth_torsion, crack=crack)
+    return {"crack_table": table.kernel_data(), "crack_teeth": float(teeth_of(params.gear, crack.member)),
+            "crack_tooth": float(crack.tooth)}
+
+
 def build_system(params: GearboxParameters, components=None) -> GearboxSystem:
     """Derive the physics from a parameter set and assemble the model (pure function).
 
@@ -399,6 +417,8 @@ def build_system(params: GearboxParameters, components=None) -> GearboxSystem:
                                                      or params.gear.errors is not None):
         raise ParameterError("gear.mesh_model = \"constant\" has no tooth pairs: it takes neither "
                              "gear.backlash nor a [gear.errors] table")
+    if params.options.mesh_model == "constant" and params.gear.crack is not None:
+        raise ParameterError("gear.mesh_model = \"constant\" has no tooth pairs: it takes no [gear.crack] table")
     for j, bearing in enumerate(params.bearings, start=1):
         if bearing.defect is not None:
             check_defect(bearing, bearing.defect, f"bearings.{j}.defect")
@@ -423,6 +443,7 @@ def build_system(params: GearboxParameters, components=None) -> GearboxSystem:
         "mesh_pitch_blocks": _mesh_pitch_blocks(params, errors),
         "mesh_table_data": table.kernel_data(),
         "mesh_mean_stiffness": k_mean,
+        "mesh_crack": _mesh_crack_block(params),
     }
     if components is None:
         components = paper_components

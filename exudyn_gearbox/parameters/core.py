@@ -148,6 +148,49 @@ class GearErrors:
                                              "pitch_deviations_pinion", "pitch_deviations_gear"))
 
 
+CRACK_MEMBERS = ("pinion", "gear")
+"""Which gear of the pair holds a cracked tooth (:class:`ToothCrack`)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class ToothCrack:
+    """A root crack through the face width of one tooth (``[gear.crack]``).
+
+    Attributes
+    ----------
+    member : str
+        ``"pinion"`` or ``"gear"``: the gear that holds the cracked tooth.
+    tooth : int
+        0-based tooth number (tooth 0 of both gears is in the pair that enters contact in mesh
+        cycle 0; ``docs/model.md``, "Gear errors").
+    depth : float
+        Crack length q from the root point [m], >= 0 (0: healthy).
+    angle : float
+        Crack angle nu to the tooth centre line [rad] (``angle_deg`` in files), in (0, 90] deg.
+
+    The limits that depend on the tooth (tooth index below the tooth count, crack tip not
+    beyond the centre line) are checked when the system is built
+    (:func:`~exudyn_gearbox.physics.tooth_crack.check_crack`); model: ``docs/faults.md``.
+    """
+
+    member: str
+    tooth: int
+    depth: float
+    angle: float = field(metadata=ANGLE)
+    _label: str = field(default="gear.crack", repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.member not in CRACK_MEMBERS:
+            raise ParameterError(f"{_prefix(self)}member = {self.member!r}: must be one of "
+                                 f"{', '.join(repr(x) for x in CRACK_MEMBERS)}")
+        _check_int_at_least(self, "tooth", 0)
+        _check_non_negative(self, "depth")
+        _check_finite(self, "angle")
+        if not 0.0 < self.angle <= 0.5 * math.pi:
+            raise ParameterError(f"{_prefix(self)}angle_deg = {math.degrees(self.angle):.6g}: must be "
+                                 "in (0, 90] deg (crack angle to the tooth centre line)")
+
+
 @dataclass(frozen=True, kw_only=True)
 class GearParams:
     """The spur gear pair (paper Table 1, Table 2, Eq. 21-25).
@@ -195,6 +238,8 @@ class GearParams:
         reaches -j_bn (Kahraman & Singh 1990); ``docs/model.md``, "Tooth separation".
     errors : GearErrors or None
         The ``[gear.errors]`` table; None: no gear errors.
+    crack : ToothCrack or None
+        The ``[gear.crack]`` table; None: no cracked tooth.
 
     The switches of the ``[gear]`` table (``tooth_model``, ``tooth_torsion``,
     ``contact_loss``) are model options: :class:`~exudyn_gearbox.parameters.options.ModelOptions`.
@@ -225,6 +270,7 @@ class GearParams:
     diametral_inertia_gear: float | None = None
     backlash: float | None = None
     errors: GearErrors | None = None
+    crack: ToothCrack | None = None
     _label: str = field(default="gear", repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -265,6 +311,8 @@ class GearParams:
                     raise ParameterError(
                         f"gear.errors.pitch_deviations_{member}: {len(values)} values, must be one "
                         f"per tooth ({z}, teeth_{member})")
+        if self.crack is not None and not isinstance(self.crack, ToothCrack):
+            raise ParameterError(f"gear.crack = {self.crack!r}: must be a table")
         for name, z in (("bore_radius_pinion", self.teeth_pinion),
                         ("bore_radius_gear", self.teeth_gear)):
             root = self.module * (z / 2 - self.dedendum_coefficient)

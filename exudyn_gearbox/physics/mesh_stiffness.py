@@ -62,6 +62,7 @@ import numpy as np
 from exudyn_gearbox.layout import PackedLayout
 from exudyn_gearbox.parameters.core import GearParams
 from exudyn_gearbox.physics.gear_geometry import GearPairGeometry, root_half_angle
+from exudyn_gearbox.physics.tooth_crack import crack_tip_height, reduced_section_factors, root_half_thickness
 
 __all__ = [
     "COMPONENTS",
@@ -179,8 +180,12 @@ def _fillet_from_alpha1(gear, geom, member, a1):
                + coef["P"] * (1.0 + coef["Q"] * np.tan(a1) ** 2)))
 
 
-def _integrands(a, a1, a2, rb, width, e_mod, nu):
-    """Integrands over the involute parameter alpha of the components at theta = 0 [m/N]."""
+def _integrands(a, a1, a2, rb, width, e_mod, nu, crack_heights=None):
+    """Integrands over the involute parameter alpha of the components at theta = 0 [m/N].
+
+    ``crack_heights``: (h_q, h_0) [m] of a cracked tooth (:mod:`exudyn_gearbox.physics.tooth_crack`),
+    whose reduced sections scale the bending, shear, axial and torsion integrands; None: healthy.
+    """
     u = a2 - a
     ca = np.cos(a)
     sa = np.sin(a)
@@ -191,6 +196,10 @@ def _integrands(a, a1, a2, rb, width, e_mod, nu):
     xt = ca - u * sa - np.cos(a2)         # distance from the base section / r_b
     kb = 3.0 / (2.0 * e_mod * width) * w / hx**3
     kq = w / (e_mod * width * hx)
+    f_j = 1.0
+    if crack_heights is not None:
+        f_i, f_a, f_j = reduced_section_factors(rb * hx, *crack_heights, width)
+        kb, kq = kb * f_i, kq * f_a
     return {
         "bending": kb * b0 * b0,
         "bending_sigma1": kb * 2.0 * ca1 * b0 * xt,
@@ -198,7 +207,7 @@ def _integrands(a, a1, a2, rb, width, e_mod, nu):
         "shear": _SHEAR_COEFFICIENT * (1.0 + nu) * ca1**2 * kq,
         "axial": 0.5 * np.sin(a1) ** 2 * kq,
         "torsion": (3.0 * width * (1.0 + nu) * ca1**2 / (16.0 * e_mod)
-                    * w / (hx * (4.0 * rb * rb * hx * hx + width * width))),
+                    * w / (hx * (4.0 * rb * rb * hx * hx + width * width))) * f_j,
     }
 
 
@@ -228,8 +237,9 @@ def _tooth_limits(geom: GearPairGeometry, member: str, tooth_model: str):
     return rb, a2, a2, (math.sqrt(max(rf * rf - hb * hb, 0.0)), rb * math.cos(a2), hb)
 
 
-def _segment_densities(x, a1, a2, rb, hb, width, e_mod, nu):
-    """Compliance densities per unit length of the uniform root segment at X = x [1/N]."""
+def _segment_densities(x, a1, a2, rb, hb, width, e_mod, nu, crack_heights=None):
+    """Compliance densities per unit length of the uniform root segment at X = x [1/N]
+    (``crack_heights`` as :func:`_integrands`)."""
     ca1, sa1 = np.cos(a1), np.sin(a1)
     xc = rb * (ca1 + (a1 + a2) * sa1)            # contact point on the centre line
     hc = rb * ((a1 + a2) * ca1 - sa1)            # half thickness at the contact
@@ -237,6 +247,10 @@ def _segment_densities(x, a1, a2, rb, hb, width, e_mod, nu):
     xt = (x - rb * np.cos(a2)) / rb              # distance from the base section / r_b
     kb = 3.0 * rb * rb / (2.0 * e_mod * width * hb**3)
     kq = 1.0 / (e_mod * width * hb)
+    f_j = 1.0
+    if crack_heights is not None:
+        f_i, f_a, f_j = (float(f) for f in reduced_section_factors(hb, *crack_heights, width))
+        kb, kq = kb * f_i, kq * f_a
     ones = np.ones_like(x)
     return {
         "bending": kb * b0 * b0,
@@ -245,12 +259,12 @@ def _segment_densities(x, a1, a2, rb, hb, width, e_mod, nu):
         "shear": _SHEAR_COEFFICIENT * (1.0 + nu) * ca1**2 * kq * ones,
         "axial": 0.5 * sa1**2 * kq * ones,
         "torsion": (3.0 * width * (1.0 + nu) * ca1**2
-                    / (16.0 * e_mod * hb * (4.0 * hb * hb + width * width))) * ones,
+                    / (16.0 * e_mod * hb * (4.0 * hb * hb + width * width))) * f_j * ones,
     }
 
 
 def tooth_compliances(gear: GearParams, member: str, roll: float, theta: float = 0.0,
-                      *, tooth_model: str) -> dict[str, float]:
+                      *, tooth_model: str, crack_heights: tuple | None = None) -> dict[str, float]:
     """Compliance components of one tooth at one contact, by direct integration (reference).
 
     Each integral of Eq. 17-20 (with the corrections of ``docs/mesh_stiffness.md``) is
@@ -270,6 +284,9 @@ def tooth_compliances(gear: GearParams, member: str, roll: float, theta: float =
         Cantilever clamped at the base circle (as Eq. 17-20 integrate) or at the root
         circle (see ``docs/mesh_stiffness.md``, "Where the tooth starts"); the model option
         ``gear.tooth_model``.
+    crack_heights : (float, float) or None
+        (h_q, h_0) [m] of a cracked tooth (reduced sections, :mod:`exudyn_gearbox.physics.tooth_crack`);
+        None: healthy.
 
     Returns
     -------
@@ -292,11 +309,13 @@ def tooth_compliances(gear: GearParams, member: str, roll: float, theta: float =
     from scipy import integrate  # the reference only: the table uses Gauss-Legendre
 
     def quad_sum(fun):
-        total = integrate.quad(lambda a: fun(_integrands(a, a1, a2, rb, width, e_mod, nu)),
-                               -a1, a_top, **opts)[0]
+        total = integrate.quad(
+            lambda a: fun(_integrands(a, a1, a2, rb, width, e_mod, nu, crack_heights)),
+            -a1, a_top, **opts)[0]
         if seg is not None:
             total += integrate.quad(
-                lambda x: fun(_segment_densities(x, a1, a2, rb, seg[2], width, e_mod, nu)),
+                lambda x: fun(_segment_densities(x, a1, a2, rb, seg[2], width, e_mod, nu,
+                                                 crack_heights)),
                 seg[0], seg[1], **opts)[0]
         return total
 
@@ -812,8 +831,10 @@ def _nominal_summary(data) -> tuple[float, float, float]:
     return float(k.mean()), float(k.min()), float(k.max())
 
 
-def _gauss_components(gear, geom, member, rolls, tooth_model="base", nodes=_GAUSS_NODES):
-    """All COMPONENTS at theta = 0 for an array of roll angles (Gauss-Legendre) [m/N]."""
+def _gauss_components(gear, geom, member, rolls, tooth_model="base", nodes=_GAUSS_NODES,
+                      crack_heights=None):
+    """All COMPONENTS at theta = 0 for an array of roll angles (Gauss-Legendre) [m/N]
+    (``crack_heights``: (h_q, h_0) [m] of a cracked tooth, :func:`_integrands`)."""
     rb, a2, a_top, seg = _tooth_limits(geom, member, tooth_model)
     width, e_mod, nu = gear.face_width, gear.young_modulus, gear.poisson_ratio
     a1 = np.asarray(rolls, dtype=float) - a2
@@ -821,11 +842,12 @@ def _gauss_components(gear, geom, member, rolls, tooth_model="base", nodes=_GAUS
     lo = -a1[:, None]
     half = 0.5 * (a_top - lo)
     a = lo + half * (x[None, :] + 1.0)
-    comp = _integrands(a, a1[:, None], a2, rb, width, e_mod, nu)
+    comp = _integrands(a, a1[:, None], a2, rb, width, e_mod, nu, crack_heights)
     rows = [np.sum(comp[name] * w[None, :], axis=1) * half[:, 0] for name in COMPONENTS[:-1]]
     if seg is not None:
         xs = seg[0] + 0.5 * (seg[1] - seg[0]) * (x + 1.0)
-        dens = _segment_densities(xs[None, :], a1[:, None], a2, rb, seg[2], width, e_mod, nu)
+        dens = _segment_densities(xs[None, :], a1[:, None], a2, rb, seg[2], width, e_mod, nu,
+                                  crack_heights)
         for i, name in enumerate(COMPONENTS[:-1]):
             rows[i] = rows[i] + 0.5 * (seg[1] - seg[0]) * np.sum(dens[name] * w[None, :], axis=1)
     rows.append(_fillet_from_alpha1(gear, geom, member, a1))
@@ -841,7 +863,8 @@ _TABLE_SCALARS = ("delta_a_max", "hertz_compliance", "pair_index_min", "pair_ind
 @functools.lru_cache(maxsize=16)
 def build_mesh_stiffness_table(gear: GearParams, delta_a_max: float = 1e-4,
                                n_grid: int = 257, margin: float = 0.1, *,
-                               tooth_model: str, tooth_torsion: bool) -> MeshStiffnessTable:
+                               tooth_model: str, tooth_torsion: bool,
+                               crack=None) -> MeshStiffnessTable:
     """Tabulate the per-tooth compliances of the pair (cached on the frozen ``gear``, and on
     disk by :mod:`exudyn_gearbox.derived_cache`; arguments and result as
     :func:`compute_mesh_stiffness_table`, bit for bit)."""
@@ -849,13 +872,14 @@ def build_mesh_stiffness_table(gear: GearParams, delta_a_max: float = 1e-4,
 
     def compute():
         table = compute_mesh_stiffness_table(gear, delta_a_max, n_grid, margin,
-                                             tooth_model=tooth_model, tooth_torsion=tooth_torsion)
+                                             tooth_model=tooth_model, tooth_torsion=tooth_torsion,
+                                             crack=crack)
         arrays = {name: getattr(table, name) for name in _TABLE_ARRAYS + _TABLE_SCALARS}
         arrays["nominal"] = np.array(table.nominal_summary_tuple())
         return arrays
 
-    stored = derived_cache.cached("mesh-table", (gear, float(delta_a_max), int(n_grid), float(margin),
-                                                 str(tooth_model), bool(tooth_torsion)), compute)
+    key = (gear, float(delta_a_max), int(n_grid), float(margin), str(tooth_model), bool(tooth_torsion))
+    stored = derived_cache.cached("mesh-table", key if crack is None else key + (crack,), compute)
     arrays = {name: stored[name] for name in _TABLE_ARRAYS}
     for arr in arrays.values():
         arr.setflags(write=False)
@@ -870,7 +894,8 @@ def build_mesh_stiffness_table(gear: GearParams, delta_a_max: float = 1e-4,
 
 def compute_mesh_stiffness_table(gear: GearParams, delta_a_max: float = 1e-4,
                                  n_grid: int = 257, margin: float = 0.1, *,
-                                 tooth_model: str, tooth_torsion: bool) -> MeshStiffnessTable:
+                                 tooth_model: str, tooth_torsion: bool,
+                                 crack=None) -> MeshStiffnessTable:
     """Tabulate the per-tooth compliances of the pair (no caching).
 
     Parameters
@@ -886,6 +911,12 @@ def compute_mesh_stiffness_table(gear: GearParams, delta_a_max: float = 1e-4,
     tooth_model, tooth_torsion
         The model options ``gear.tooth_model`` and ``gear.tooth_torsion``
         (:func:`pair_stiffness_direct`).
+    crack : ToothCrack or None
+        If given, the rows of ``crack.member`` are those of a tooth with this crack
+        (:mod:`exudyn_gearbox.physics.tooth_crack`; ``crack.tooth`` is not used): the table
+        then gives the stiffness of every pair as if it held the cracked tooth, and the
+        mesh term uses it for the one pair that does. Grids and header are the healthy
+        table's, bit for bit.
 
     Returns
     -------
@@ -936,8 +967,12 @@ def compute_mesh_stiffness_table(gear: GearParams, delta_a_max: float = 1e-4,
     rho1_lo, rho2_lo = max(rho1_lo, 1e-6), max(rho2_lo, 1e-6)
     grid_p = np.linspace(rho1_lo, rho1_hi, n_grid)
     grid_g = np.linspace(rho2_lo, rho2_hi, n_grid)
-    comp_p = _gauss_components(gear, geom, "pinion", grid_p, tooth_model)
-    comp_g = _gauss_components(gear, geom, "gear", grid_g, tooth_model)
+    h_q = None if crack is None else (crack_tip_height(gear, crack, tooth_model),
+                                      root_half_thickness(gear, crack.member, tooth_model))
+    comp_p = _gauss_components(gear, geom, "pinion", grid_p, tooth_model,
+                               crack_heights=h_q if crack is not None and crack.member == "pinion" else None)
+    comp_g = _gauss_components(gear, geom, "gear", grid_g, tooth_model,
+                               crack_heights=h_q if crack is not None and crack.member == "gear" else None)
 
     def combined(comp):
         idx = {name: i for i, name in enumerate(COMPONENTS)}
