@@ -10,6 +10,11 @@ envelope:
   turns through the load zone once per revolution); impulses 1 / BPFI apart;
 * ball spall: SES lines at 2 BSF (the spall meets both races once per spin) with sidebands
   2 BSF +- FTF, and FTF (the ball is carried round by the cage); impulses 1 / (2 BSF) apart.
+* cracked tooth (:data:`CRACK_EXPECTED`, :func:`evaluate_crack`): the mesh stiffness drops
+  once per revolution of the cracked gear, while the pair with the cracked tooth is in mesh
+  (dips 1 / f_r apart, lines at f_r, 2 f_r, 3 f_r in the spectrum of k_t); the spectrum of the
+  resonator acceleration gets the families f_m +- k f_r (k = 1, 2, 3); and the crack's part of
+  the signal (the cracked run minus the healthy one) is an impulse train 1 / f_r apart.
 
 A line counts as present when it stands :func:`~exudyn_gearbox.analysis.detection_factor`
 (false-alarm probability 1e-3 over the band's bins) above the SES's local median floor.
@@ -39,6 +44,21 @@ EXPECTED = {
              "text": "SES lines at 2 BSF, 2 BSF - FTF, 2 BSF + FTF and FTF; impulses 1/(2 BSF) apart"},
 }
 """Expected signature of each fault location, stated before the simulation is checked."""
+
+CRACK_EXPECTED = {
+    "stiffness_lines": ("f_r", "2*f_r", "3*f_r"),
+    "lines": ("f_m-f_r", "f_m+f_r", "f_m-2*f_r", "f_m+2*f_r", "f_m-3*f_r", "f_m+3*f_r"),
+    "text": ("k_t dips once per revolution of the cracked gear (1/f_r apart) and has lines at f_r, 2 f_r, "
+             "3 f_r; a_r1 has lines at f_m +- f_r, f_m +- 2 f_r, f_m +- 3 f_r, each above the detection "
+             "threshold and >= 10 x the healthy run's; the crack's part of a_r1 (cracked minus healthy run) "
+             "is an impulse train 1/f_r apart"),
+}
+"""Expected signature of a cracked tooth (f_r: the speed of the cracked gear's shaft), stated
+before the simulation is checked."""
+
+CRACK_RISE = 10.0
+"""Smallest rise of a crack line over the healthy run's [-]: the healthy model has no
+once-per-revolution mechanism, its lines at f_m +- k f_r are leakage and numerics."""
 
 SPALL = {"width": 1.0e-3, "depth": 5.0e-6, "profile": "rectangular"}
 """Default spall of the fault cases: 1 mm wide, 5 um deep (a small, early spall)."""
@@ -197,4 +217,119 @@ def run_fault_cases(params, bearing: int = 1, locations=("outer", "inner", "ball
         if progress:
             progress((k + 1) / len(locations))
     out["frequencies"] = dict(healthy.metadata["bearing_frequencies_hz"][bearing - 1], fr=f_r)
+    return out
+
+
+def crack_parameters(params, member: str = "pinion", tooth: int = 0, depth_fraction: float = 0.5,
+                     angle_deg: float = 45.0, t_end: float = 1.0):
+    """``params`` with a root crack of ``depth_fraction`` of the deepest the model represents
+    (:func:`~exudyn_gearbox.physics.tooth_crack.max_crack_depth`) at ``angle_deg``, run for
+    ``t_end`` [s]; ``depth_fraction`` None: healthy (the same run length)."""
+    from exudyn_gearbox.physics.tooth_crack import max_crack_depth
+    from exudyn_gearbox.simulation import with_overrides
+
+    if depth_fraction is None:
+        return with_overrides(params, {}, t_end=t_end)
+    q_max = max_crack_depth(params.gear, member, math.radians(angle_deg), params.options.tooth_model)
+    return with_overrides(params, {"gear.crack.member": member, "gear.crack.tooth": tooth,
+                                   "gear.crack.depth": depth_fraction * q_max,
+                                   "gear.crack.angle_deg": angle_deg}, t_end=t_end)
+
+
+def _lines_of(spectrum, names, shaft: str, metadata: dict, healthy=None) -> list[dict]:
+    """Amplitude, local floor, SNR and rise over ``healthy`` of each named line (``f_r``: the
+    speed ``shaft``) in an amplitude spectrum."""
+    from exudyn_gearbox.analysis import line_amplitude, local_floor
+    from exudyn_gearbox.sweep.features import parse_line
+
+    floor = local_floor(spectrum.amplitude, 50)
+    out = []
+    for name in names:
+        f0 = parse_line(name.replace("f_r", shaft)).value(metadata)
+        line = line_amplitude(spectrum, f0)
+        i = min(int(round(line["freq_hz"] / spectrum.resolution)), floor.size - 1)
+        rise = None
+        if healthy is not None:
+            rise = line["amplitude"] / max(line_amplitude(healthy, f0)["amplitude"], 1e-300)
+        out.append({"name": name.replace("f_r", shaft), "nominal_hz": f0, "freq_hz": line["freq_hz"],
+                    "amplitude": line["amplitude"], "floor": float(floor[i]),
+                    "snr": line["amplitude"] / float(floor[i]), "rise_over_healthy": rise})
+    return out
+
+
+def stiffness_dips(k_cracked: np.ndarray, k_healthy: np.ndarray, fs: float, mesh_hz: float) -> dict:
+    """Times between the drops of the mesh stiffness that the crack makes [s].
+
+    The deficit k_healthy - k_cracked (same time grid) is above half its largest value only
+    while the pair with the cracked tooth is in mesh; the starts of those intervals (gaps of
+    more than half a mesh period) are one drop each. Returns their ``spacings_s``, the
+    ``median_spacing_s`` and the largest relative ``deficit`` (over the healthy k_t).
+    """
+    deficit = np.asarray(k_healthy, float) - np.asarray(k_cracked, float)
+    idx = np.nonzero(deficit > 0.5 * deficit.max())[0]
+    if idx.size == 0:
+        return {"spacings_s": [], "median_spacing_s": math.nan, "deficit": 0.0}
+    starts = idx[np.r_[True, np.diff(idx) > 0.5 * fs / mesh_hz]]
+    spacings = np.diff(starts) / fs
+    return {"spacings_s": spacings.tolist(), "median_spacing_s": float(np.median(spacings)) if spacings.size else math.nan,
+            "deficit": float(np.max(deficit / np.asarray(k_healthy, float)))}
+
+
+def evaluate_crack(result, healthy, shaft: str = "f_r1", channel: str = "a_r1", t_start: float = 0.2,
+                   band=(2000.0, 6000.0)) -> dict:
+    """Check :data:`CRACK_EXPECTED` on a cracked run against the healthy run of the same length.
+
+    ``shaft``: the speed of the cracked gear's shaft (``"f_r1"`` pinion, ``"f_r2"`` gear). Both
+    results need ``channel`` and ``mesh_stiffness``. Lines count as present at
+    :func:`~exudyn_gearbox.analysis.detection_factor` (false-alarm probability 1e-3 over the
+    bins up to 3 f_m) above the local median floor and :data:`CRACK_RISE` above the healthy run.
+
+    Returns
+    -------
+    dict
+        ``expected``, ``lines`` (of ``channel``) and ``stiffness_lines`` (of k_t), each with
+        ``detected``; ``threshold``; ``dips`` (:func:`stiffness_dips`); ``impulses``
+        (:func:`impulse_spacing` of the cracked minus the healthy ``channel`` in ``band``);
+        ``pass``.
+    """
+    from exudyn_gearbox.analysis import detection_factor
+
+    meta = result.metadata
+    f_r = float(meta["input_speed_hz" if shaft == "f_r1" else "output_speed_hz"])
+    f_m = float(meta["mesh_frequency_hz"])
+    spec, spec_h = result.spectrum(channel, t_start=t_start), healthy.spectrum(channel, t_start=t_start)
+    threshold = detection_factor(int(np.count_nonzero(spec.frequency <= 3.0 * f_m)), 1e-3)
+    lines = _lines_of(spec, CRACK_EXPECTED["lines"], shaft, meta, spec_h)
+    k_lines = _lines_of(result.spectrum("mesh_stiffness", t_start=t_start), CRACK_EXPECTED["stiffness_lines"],
+                        shaft, meta, healthy.spectrum("mesh_stiffness", t_start=t_start))
+    for ln in lines + k_lines:
+        ln["detected"] = bool(ln["snr"] >= threshold and ln["rise_over_healthy"] >= CRACK_RISE)
+    keep = result.time >= t_start - 1e-12
+    dips = stiffness_dips(result["mesh_stiffness"][keep], healthy["mesh_stiffness"][keep], result.sample_rate, f_m)
+    dips["relative_error"] = abs(dips["median_spacing_s"] * f_r - 1.0)
+    residual = np.asarray(result[channel][keep]) - np.asarray(healthy[channel][keep])
+    impulses = impulse_spacing(residual, result.sample_rate, band, f_r)
+    ok = (all(ln["detected"] for ln in lines + k_lines) and dips["relative_error"] < 0.02
+          and impulses["relative_error"] < 0.02)
+    return {"location": "crack", "expected": CRACK_EXPECTED["text"].replace("f_r", shaft), "lines": lines,
+            "stiffness_lines": k_lines, "threshold": threshold, "dips": dips, "impulses": impulses,
+            "unit": result.unit(channel), "pass": bool(ok)}
+
+
+def run_crack_case(params, member: str = "pinion", t_end: float = 1.0, **crack) -> dict:
+    """Simulate the healthy and the cracked gearbox (``crack``: :func:`crack_parameters`'s keys)
+    and evaluate the crack's signature (:func:`evaluate_crack`) on ``a_r1``."""
+    from exudyn_gearbox.backends import numpy_backend
+    from exudyn_gearbox.model.system import build_system
+    from exudyn_gearbox.outputs import OutputSpec
+
+    spec = OutputSpec(("a_r1", "mesh_stiffness"))
+    runs = {}
+    for label, fraction in (("healthy", None), ("crack", crack.pop("depth_fraction", 0.5))):
+        p = crack_parameters(params, member, depth_fraction=fraction, t_end=t_end, **crack)
+        runs[label] = numpy_backend.simulate(build_system(p), p.solver, outputs=spec)
+    t_start = 0.2 if t_end > 0.5 else 0.4 * t_end
+    out = evaluate_crack(runs["crack"], runs["healthy"], "f_r1" if member == "pinion" else "f_r2",
+                         t_start=t_start)
+    out["depth_m"] = runs["crack"].metadata.get("parameters", {}).get("gear", {}).get("crack", {}).get("depth")
     return out
