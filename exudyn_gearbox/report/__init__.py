@@ -30,6 +30,7 @@ from exudyn_gearbox.errors import GearboxError
 from exudyn_gearbox.report import cases, gear_errors
 from exudyn_gearbox.report import html as html_writer
 from exudyn_gearbox.report.shafts_case import case_flexible_shafts
+from exudyn_gearbox.report import faults_case
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 SPEEDS_HZ = (30.0, 40.0, 50.0, 60.0)
@@ -168,6 +169,8 @@ def _jobs_list(params, printed, default, st: ReportSettings) -> list[tuple[str, 
     )
     jobs.append(("gear_errors", 5 * (st.gear_errors_t_end * 1.5 + 0.5), gear_errors.run_gear_errors,
                  (params, st.gear_errors_t_end, st.dt)))
+    jobs.append(("localized_faults", 6 * (faults_case.t_end_for(st) * 1.5 + 0.5), faults_case.run_localized_faults,
+                 (params, faults_case.t_end_for(st), st.dt)))
     jobs.sort(key=lambda j: -j[1])
     return jobs
 
@@ -338,6 +341,7 @@ def build_report(
             "printed": "Printed against default parameters",
             "flexible_shafts": "Flexible shafts: rigid against beam shafts, consistent mesh geometry, ROSS",
             "gear_errors": "Gear errors and tooth separation (issue 12)",
+            "localized_faults": faults_case.TITLE,
         }
         specs = [
             ("fig6", b30, cases.case_fig6, runs.get((base, "full")), runs.get((base, "none")), tmp, pv("FIG6", {})),
@@ -369,6 +373,8 @@ def build_report(
             ("printed", ["printed"], cases.case_printed, results["printed"], tmp, pv("NUMERICS", {})),
             ("flexible_shafts", [], case_flexible_shafts, tmp),
             ("gear_errors", ["gear_errors"], gear_errors.case_gear_errors, results["gear_errors"], tmp),
+            ("localized_faults", ["localized_faults"], faults_case.case_localized_faults,
+             results["localized_faults"], tmp),
         ]
         case_list = [_case(cid, titles[cid], results, needs, fn, *args) for cid, needs, fn, *args in specs]
         headings, model_page = _copy_docs(tmp)
@@ -410,6 +416,7 @@ def build_report(
             "flexible_shafts": by_id["flexible_shafts"],
             "printed": by_id["printed"],
             "gear_errors": by_id["gear_errors"],
+            "localized_faults": by_id["localized_faults"],
             "deviations": by_id["deviations"],
             "job_errors": {k: v["error"] for k, v in results.items() if isinstance(v, dict) and "error" in v},
             "verdicts": verdicts,
