@@ -147,7 +147,8 @@ def envelope_of(result, channel: str, band=(2000.0, 6000.0), t_start: float = 0.
 def evaluate(result, location: str, bearing: int = 1, shaft: str = "f_r1", band=(2000.0, 6000.0),
              t_start: float = 0.2, healthy_ses=None) -> dict:
     """Check the expected signature of ``location`` on ``result``, the resonator acceleration
-    ``a_r<bearing>`` (``shaft``: the speed of its shaft, as :func:`line_frequency`; ``healthy_ses``: :func:`envelope_of` the same run without the spall, for
+    ``a_r<bearing>`` (``shaft``: the speed of its shaft, as :func:`line_frequency`;
+    ``healthy_ses``: :func:`envelope_of` the same run without the spall, for
     the rise of each line).
 
     Returns
@@ -271,7 +272,8 @@ def stiffness_dips(k_cracked: np.ndarray, k_healthy: np.ndarray, fs: float, mesh
         return {"spacings_s": [], "median_spacing_s": math.nan, "deficit": 0.0}
     starts = idx[np.r_[True, np.diff(idx) > 0.5 * fs / mesh_hz]]
     spacings = np.diff(starts) / fs
-    return {"spacings_s": spacings.tolist(), "median_spacing_s": float(np.median(spacings)) if spacings.size else math.nan,
+    median = float(np.median(spacings)) if spacings.size else math.nan
+    return {"spacings_s": spacings.tolist(), "median_spacing_s": median,
             "deficit": float(np.max(deficit / np.asarray(k_healthy, float)))}
 
 

@@ -104,7 +104,8 @@ def main(argv=None) -> dict:
     for angle, data in summary["angles"].items():
         print(f"nu = {angle} deg, q_max = {data['q_max_m'] * 1e3:.3f} mm")
         for r in data["rows"]:
-            print(f"   q {r['fraction'] * 100:5.0f} %  {r['depth_m'] * 1e3:6.3f} mm  pair mean {r['pair_mean_ratio']:.4f}"
+            print(f"   q {r['fraction'] * 100:5.0f} %  {r['depth_m'] * 1e3:6.3f} mm"
+                  f"  pair mean {r['pair_mean_ratio']:.4f}"
                   f"  pair min {r['pair_min_ratio']:.4f}  mesh mean {r['mesh_mean_ratio']:.4f}"
                   f"  mesh min {r['mesh_min_ratio']:.4f}")
     write_text_atomically(args.out, json.dumps(summary, indent=2) + "\n", True, "--out")

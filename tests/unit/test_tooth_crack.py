@@ -77,8 +77,9 @@ def test_table_against_direct_integration_and_monotone_in_depth(tooth_model):
     roll = 0.5 * (geom.start_roll_pinion() + geom.tip_roll("pinion"))
     h0 = tc.root_half_thickness(g, "pinion", tooth_model)
     previous = None
+    nu = math.radians(60)
     for fraction in (0.0, 0.3, 0.6, 1.0):
-        h_q = h0 - fraction * tc.max_crack_depth(g, "pinion", math.radians(60), tooth_model) * math.sin(math.radians(60))
+        h_q = h0 - fraction * tc.max_crack_depth(g, "pinion", nu, tooth_model) * math.sin(nu)
         d = tooth_compliances(g, "pinion", roll, tooth_model=tooth_model, crack_heights=(h_q, h0))
         gc = _gauss_components(g, geom, "pinion", np.array([roll]), tooth_model, crack_heights=(h_q, h0))[:, 0]
         total_gauss = gc[0] + gc[3] + gc[4] + gc[6]
