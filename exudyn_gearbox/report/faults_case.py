@@ -23,7 +23,8 @@ TITLE = "Localized faults: bearing spalls and a cracked tooth (issue 13)"
 FULL_T_END = 1.2
 """Run length of each fault run in the full report [s] (0.2 s transient dropped)."""
 QUICK_T_END = 0.7
-"""Run length in the quick build [s]: 0.5 s analysed, 2 Hz bins (as tests/unit/test_fault_signatures.py; numbers not the full ones)."""
+"""Run length in the quick build [s]: 0.5 s analysed, 2 Hz bins (as the bearing faults in
+tests/unit/test_fault_signatures.py; numbers not the full ones)."""
 
 
 def t_end_for(settings) -> float:
