@@ -176,3 +176,16 @@ def test_crack_of_depth_zero_equals_healthy_bit_for_bit():
     for name in healthy.channels:
         assert np.array_equal(healthy[name], zero[name]), name
     assert system.force_data.size == build_system(params).force_data.size  # no crack block
+
+
+def test_crack_table_from_toml_round_trip(tmp_path):
+    """A ``[gear.crack]`` table in a user's file: read with the angle in degrees, written back
+    by ``to_toml_dict`` with the same degrees."""
+    from exudyn_gearbox.parameters.loading import to_toml_dict
+
+    path = tmp_path / "crack.toml"
+    path.write_text('[gear.crack]\nmember = "gear"\ntooth = 7\ndepth = 1.2e-3\nangle_deg = 60.0\n')
+    params = load_parameters(str(path))
+    assert params.gear.crack == ToothCrack(member="gear", tooth=7, depth=1.2e-3, angle=math.radians(60.0))
+    assert to_toml_dict(params)["gear"]["crack"] == {"member": "gear", "tooth": 7, "depth": 1.2e-3,
+                                                     "angle_deg": 60.0}
