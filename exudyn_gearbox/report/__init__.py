@@ -142,7 +142,8 @@ def build_report(
             "spectra": {k: v for k, v in fig8.items() if k != "sidebands"},
             "tables": {k: v for k, v in tables.items() if k not in ("table3", "table4")},
             **{cid: by_id[cid] for cid in ("fig11", "convergence", "cross_model", "mesh_stiffness",
-                                           "flexible_shafts", "printed", "gear_errors", "deviations")},
+                                           "flexible_shafts", "printed", "gear_errors", "localized_faults",
+                                           "deviations")},
             "job_errors": {"/".join(str(k) for k in key): v["error"] for key, v in outputs.items()
                            if isinstance(v, dict) and "error" in v},
             "verdicts": verdicts,
