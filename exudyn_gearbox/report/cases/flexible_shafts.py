@@ -103,7 +103,7 @@ def evaluate(ctx, outputs) -> CaseResult:
                  for i in range(n)]
     geometry_label = {"default": "rigid (default)", "flexible": "beam (flexible)"}
     static_rows = [(f"{geometry_label[k.split(':')[0]]}, {k.split(':')[1]}" if k != "own" else
-                    f"the report's set ({ctx.params.gear.mesh_geometry})",
+                    f"the report's set ({ctx.params.options.mesh_geometry} geometry)",
                     fmt(v["delta_a_um"]), fmt(v["delta_a_rings_um"]), fmt(v["misalignment_urad"]))
                    for k, v in static.items() if k != "own" or not ctx.paper_case]
     ross_rows = [(fmt(r, 6), fmt(m, 6), f"{d:+.2e}") for r, m, d in zip(ross["ross_hz"], ross["model_hz"],
