@@ -64,6 +64,7 @@ def _bisect(f, lo, hi):
     return 0.5 * (lo + hi)
 
 
+@pytest.mark.slow  # over 4 s: run with -m slow (keeps the default run near 2 min)
 def test_other_topology_static_equilibrium_by_hand(default_params):
     """One pinion on bearing 1 only, the missing bearing replaced by linear springs to ground,
     a torsional spring holding the pinion, a torque on the drive and a force on y_pin; no mesh.
@@ -172,6 +173,7 @@ def test_outputs_chosen_by_the_user(default_system):
         numpy_backend.simulate(default_system, settings, outputs=OutputSpec(("a_r11",)))
 
 
+@pytest.mark.slow  # over 4 s: run with -m slow (keeps the default run near 2 min)
 def test_second_process_compiles_nothing(tmp_path):
     """The generated kernel module and numba's cache of it are found by a new process: the
     second process loads the step loop from numba's cache (a hit, no miss). Its

@@ -133,6 +133,7 @@ def test_simulate_path_imports_no_scipy_solvers(tmp_path):
         assert heavy not in loaded, heavy
 
 
+@pytest.mark.slow  # over 4 s: run with -m slow (keeps the default run near 2 min)
 def test_json_of_simulate_unchanged_by_the_cache(tmp_path):
     """The whole CLI summary from a cold and from a warm derived cache is identical."""
     env_off = dict(os.environ, EXUDYN_GEARBOX_CACHE="off")

@@ -93,6 +93,7 @@ def test_stiff_step_refused_before_running(default_params):
         _run(p)
 
 
+@pytest.mark.slow  # over 4 s: run with -m slow (keeps the default run near 2 min)
 def test_printed_set_refuses_rk4_and_runs_with_radau():
     printed = load_parameters("printed")
     with pytest.raises(StiffSystemError) as info:

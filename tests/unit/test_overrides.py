@@ -27,6 +27,7 @@ def test_overrides_by_path(default_params):
                    bearings=default_params.bearings) == default_params
 
 
+@pytest.mark.slow  # over 4 s: run with -m slow (keeps the default run near 2 min)
 def test_every_path_can_be_set(default_params):
     """Each value of the set is reachable by its path; setting it to itself changes nothing."""
     flat = _flat(default_params)

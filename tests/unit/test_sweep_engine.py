@@ -85,6 +85,7 @@ def killed_and_resumed(tmp_path_factory, run_cli):
     return {"spec": spec, "out": out, "before": before, "resumed": resumed, "spec_path": spec_path}
 
 
+@pytest.mark.slow  # over 4 s: run with -m slow (keeps the default run near 2 min)
 def test_killed_sweep_resumes_to_complete(killed_and_resumed):
     r = killed_and_resumed
     assert r["before"] == {0}  # stopped part-way
