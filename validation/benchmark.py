@@ -75,6 +75,25 @@ def _median(runs: list[dict], key: str) -> float:
     return statistics.median(r[key] for r in runs)
 
 
+def alternated_runs(jobs: dict, repeat: int) -> tuple[dict, dict]:
+    """Run each of ``jobs`` (name -> callable returning a time) ``repeat`` times, in the given
+    order and reversed every other round, so that the load of the shared machine affects all
+    alike; returns (name -> list of times, name -> median)."""
+    runs = {name: [] for name in jobs}
+    names = list(jobs)
+    for i in range(repeat):
+        for name in (names if i % 2 == 0 else names[::-1]):
+            runs[name].append(jobs[name]())
+    return runs, {name: statistics.median(v) for name, v in runs.items()}
+
+
+def write_results(results: dict, path) -> None:
+    """Print ``results`` as JSON and write them to ``path`` (whole or not at all)."""
+    text = json.dumps(results, indent=2)
+    print(text)
+    write_text_atomically(path, text + "\n", force=True)
+
+
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--repeat", type=int, default=5)
@@ -129,9 +148,7 @@ def main(argv: list[str] | None = None) -> dict:
             "runs_simulate_s": [r["simulate_s"] for r in sep_runs],
             "ratio_to_fused": sep_time / ex_time,
         }
-    text = json.dumps(results, indent=2)
-    print(text)
-    write_text_atomically(args.out, text + "\n", force=True)
+    write_results(results, args.out)
     return results
 
 

@@ -37,10 +37,12 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from exudyn_gearbox.files import write_text_atomically
 from exudyn_gearbox.physics.bearing import bearing_force_rotating
 from exudyn_gearbox.physics.coupling import coupling_kernel
 from exudyn_gearbox.physics.mesh_stiffness import mesh_stiffness_kernel
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from benchmark import alternated_runs, write_results  # noqa: E402
 
 
 # --------------------------------------------------------------------------- numpy floor
@@ -188,12 +190,8 @@ def numpy_floor(repeat: int, t_end: float) -> dict:
     for args in variants.values():
         floor_loop(10, dt, np.zeros(n), np.zeros(n), *args, np.empty((n, 11)), np.empty((n, 11)))
     run_package()
-    runs = {"package": [], **{k: [] for k in variants}}
-    jobs = [("package", run_package)] + [(k, (lambda a=a: run_floor(a))) for k, a in variants.items()]
-    for i in range(repeat):
-        for name, job in (jobs if i % 2 == 0 else jobs[::-1]):
-            runs[name].append(job())
-    med = {k: statistics.median(v) for k, v in runs.items()}
+    runs, med = alternated_runs({"package": run_package, **{k: (lambda a=a: run_floor(a))
+                                                             for k, a in variants.items()}}, repeat)
     return {"steps": n_steps, "median_package_loop_s": med["package"],
             "median_floor_loop_s": med["floor"],
             "median_floor_with_mesh_table_loop_s": med["floor_with_mesh_table"],
@@ -235,12 +233,7 @@ def exudyn_floor(repeat: int, t_end: float) -> dict:
 
     for model in models.values():
         per_step(model)
-    runs = {k: [] for k in models}
-    names = list(models)
-    for i in range(repeat):
-        for name in (names if i % 2 == 0 else names[::-1]):
-            runs[name].append(per_step(models[name]))
-    med = {k: statistics.median(v) for k, v in runs.items()}
+    runs, med = alternated_runs({k: (lambda m=m: per_step(m)) for k, m in models.items()}, repeat)
     return {"steps": steps, "median_us_per_step": med["package"],
             "median_floor_us_per_step": med["no_nonlinear_forces"],
             "median_callback_only_us_per_step": med["callback_only"],
@@ -348,9 +341,7 @@ def main(argv=None) -> dict:
     if not args.skip_exudyn:
         print("Exudyn against its floor ...", file=sys.stderr)
         results["exudyn_floor"] = exudyn_floor(args.repeat, args.exudyn_t_end)
-    text = json.dumps(results, indent=2)
-    print(text)
-    write_text_atomically(args.out, text + "\n", force=True)
+    write_results(results, args.out)
     return results
 
 

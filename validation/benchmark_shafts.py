@@ -16,15 +16,12 @@ The median loop times, each run's loop time and their ratio are printed and writ
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from benchmark import _run_worker  # noqa: E402
-
-from exudyn_gearbox.files import write_text_atomically  # noqa: E402
+from benchmark import _run_worker, write_results  # noqa: E402
 
 
 def main(argv=None) -> dict:
@@ -52,9 +49,7 @@ def main(argv=None) -> dict:
         for name in ("default", "flexible"):
             r = _run_worker("exudyn", "-", args.exudyn_t_end, name)
             out[f"exudyn_{name}_us_per_step"] = r["simulate_s"] / r["steps"] * 1e6
-    text = json.dumps(out, indent=2)
-    print(text)
-    write_text_atomically(args.out, text + "\n", force=True)
+    write_results(out, args.out)
     return out
 
 
