@@ -1,12 +1,20 @@
-"""numba compilation with an on-disk cache that follows every edit of the package.
+"""numba compilation with an on-disk cache keyed by what each compiled function uses.
 
 numba invalidates a cached function only when the source file of that function changes, not
 when a compiled function it calls (in another module) does; a stale cache would silently run
 old physics. This module registers a cache locator of its own with numba for the functions of
-this package and of its generated kernels only (``source_folders``): their cache lives in
-``~/.cache/exudyn_gearbox/numba-<hash of all package sources>/`` and its freshness stamp is
-that hash, so any edit of any package file starts from a fresh cache. numba's own locators,
-and ``NUMBA_CACHE_DIR``, keep serving every other numba user of the process.
+this package and of its generated kernels (``_is_ours``). Their cache lives in
+``<cache home>/compiled/`` (:func:`exudyn_gearbox.cache_folders.cache_home`), and the freshness
+stamp of each function is :func:`kernel_digest`: a hash of its call graph, that is its source,
+the sources of every compiled function it calls (transitively, across modules), the constant
+globals it freezes into the machine code, and the numba, llvmlite and Python versions. numba
+adds the CPU name and features to each entry's key itself. An edit outside the compiled code
+(CLI, report, analysis, docs) therefore recompiles nothing, and an edit of a compiled callee
+recompiles exactly its callers. numba's own locators, and ``NUMBA_CACHE_DIR``, keep serving
+every other numba user of the process.
+
+A numba whose caching internals this module does not know is an error when numba is first
+activated (:class:`UnsupportedNumbaError`), never a silent fall-back to numba's per-file cache.
 
 Import :func:`njit` from here instead of decorating with ``numba.njit(cache=True)`` directly.
 Importing numba takes about a second, which ``exudyn-gearbox info`` and a run whose derived
@@ -19,37 +27,39 @@ calling it finds a numba function. The generated kernel modules call :func:`acti
 they import. A user's own ``numba.njit`` function that calls the package's kernels before any
 of them has run must call :func:`activate` first (importing numba before the package does it
 too: then :func:`njit` compiles eagerly).
+
+Time spent compiling is measured, not guessed: :func:`compile_seconds` is the wall time this
+process has spent inside numba's compiler lock (compiling, or loading compiled code from the
+cache), and :func:`set_compile_notice` registers a callback that runs once, when the first real
+compilation (a cache miss) of the process starts.
 """
 
 from __future__ import annotations
 
 import functools
 import hashlib
+import inspect
 import os
 import sys
+import time
+import types
 from pathlib import Path
+
+import numpy as np
+
+from exudyn_gearbox.cache_folders import cache_home, check_trusted, private_folder
+from exudyn_gearbox.errors import GearboxError
 
 PACKAGE_ROOT = Path(__file__).resolve().parent
 
 
-@functools.lru_cache(maxsize=1)
-def package_source_hash() -> str:
-    """SHA-1 (16 hex digits) of the paths and contents of every ``.py`` file of the package."""
-    digest = hashlib.sha1()
-    for path in sorted(PACKAGE_ROOT.rglob("*.py")):
-        digest.update(path.relative_to(PACKAGE_ROOT).as_posix().encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()[:16]
-
-
-def cache_home() -> Path:
-    """The package's cache folder, ``$XDG_CACHE_HOME/exudyn_gearbox`` (``~/.cache/...``)."""
-    return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "exudyn_gearbox"
+class UnsupportedNumbaError(GearboxError, ImportError):
+    """The installed numba's caching internals are not the ones this module hooks into."""
 
 
 def cache_root() -> Path:
-    """Folder of this package version's compiled code (numba objects, generated kernels)."""
-    return cache_home() / f"numba-{package_source_hash()}"
+    """Folder of the compiled code (numba objects, generated kernels)."""
+    return cache_home() / "compiled"
 
 
 def generated_folder() -> Path:
@@ -59,25 +69,177 @@ def generated_folder() -> Path:
 
 def _is_ours(py_file: str) -> bool:
     path = Path(py_file).resolve()
-    return any(path.is_relative_to(root) for root in (PACKAGE_ROOT, generated_folder()))
+    return any(path.is_relative_to(root) for root in (PACKAGE_ROOT, generated_folder().resolve()))
 
 
-def _make_locator():
-    from numba.core import caching
+# ---------------------------------------------------------------------------------------------
+# The call-graph digest
+# ---------------------------------------------------------------------------------------------
 
+_CONSTANT_TYPES = (bool, int, float, complex, str, bytes, type(None))
+
+
+def _compiled_py_func(value):
+    """The Python function behind a deferred kernel or a numba dispatcher, else None."""
+    if isinstance(value, DeferredKernel):
+        return value.py_func
+    py_func = getattr(value, "py_func", None)
+    if isinstance(py_func, types.FunctionType) and hasattr(value, "targetoptions"):
+        return py_func
+    return None
+
+
+def _constant_text(value) -> str | None:
+    """A canonical text of a global that numba freezes as a constant, or None if it is not one."""
+    if isinstance(value, _CONSTANT_TYPES):
+        return f"{type(value).__name__}:{value.hex() if isinstance(value, float) else repr(value)}"
+    if isinstance(value, np.generic):
+        return f"{value.dtype.str}:{value.tobytes().hex()}"
+    if isinstance(value, np.ndarray) and value.dtype.kind in "biufc":
+        arr = np.ascontiguousarray(value)
+        return f"array:{arr.dtype.str}:{arr.shape}:{hashlib.sha256(arr.tobytes()).hexdigest()}"
+    if isinstance(value, tuple):
+        parts = [_constant_text(item) for item in value]
+        return None if any(p is None for p in parts) else "(" + ",".join(parts) + ")"
+    return None
+
+
+def _names(code: types.CodeType) -> set[str]:
+    """Every global or attribute name that ``code`` and its nested code objects use."""
+    names = set(code.co_names)
+    for const in code.co_consts:
+        if isinstance(const, types.CodeType):
+            names |= _names(const)
+    return names
+
+
+def _references(py_func: types.FunctionType) -> tuple[list, list]:
+    """(compiled callees, [(name, constant text)]) that ``py_func`` refers to by global name,
+    or as an attribute of a module it refers to (``bearing.hertz_force``, ``math.pi``)."""
+    names = _names(py_func.__code__)
+    namespace = py_func.__globals__
+    found = [(name, namespace[name]) for name in sorted(names) if name in namespace]
+    for name, value in list(found):
+        if isinstance(value, types.ModuleType):
+            found += [(f"{name}.{attr}", getattr(value, attr)) for attr in sorted(names)
+                      if attr in getattr(value, "__dict__", {})]
+    callees, constants = [], []
+    for name, value in found:
+        callee = _compiled_py_func(value)
+        if callee is not None:
+            callees.append(callee)
+        else:
+            text = _constant_text(value)
+            if text is not None:
+                constants.append((name, text))
+    return callees, constants
+
+
+def _function_key(py_func) -> str:
+    return f"{py_func.__module__}:{py_func.__qualname__}"
+
+
+def _tool_versions() -> str:
+    import llvmlite
+    import numba
+
+    return f"numba {numba.__version__}; llvmlite {llvmlite.__version__}; python {sys.version}"
+
+
+_DIGESTS: dict = {}
+
+
+def kernel_digest(py_func: types.FunctionType) -> str:
+    """SHA-256 (32 hex digits) of the call graph of a compiled function.
+
+    Covers, for ``py_func`` and every compiled function it reaches through global names
+    (transitively): the module and qualified name, the source text, and the constant globals
+    it refers to (numbers, strings, tuples, numeric arrays: numba freezes these into the code);
+    and the numba, llvmlite and Python versions. Computed once per function and process.
+    """
+    cached = _DIGESTS.get(py_func)
+    if cached is not None:
+        return cached
+    reached: dict[str, tuple] = {}
+    stack = [py_func]
+    while stack:
+        func = stack.pop()
+        key = _function_key(func)
+        if key in reached:
+            continue
+        callees, constants = _references(func)
+        try:
+            source = inspect.getsource(func)
+        except (OSError, TypeError):  # no source file: fall back to the byte code and constants
+            source = func.__code__.co_code.hex() + repr(func.__code__.co_consts)
+        reached[key] = (source, constants)
+        stack.extend(callees)
+    digest = hashlib.sha256(_tool_versions().encode())
+    for key in sorted(reached):
+        source, constants = reached[key]
+        digest.update(f"\0function {key}\0".encode())
+        digest.update(source.encode())
+        for name, text in constants:
+            digest.update(f"\0{name}={text}".encode())
+    _DIGESTS[py_func] = digest.hexdigest()[:32]
+    return _DIGESTS[py_func]
+
+
+# ---------------------------------------------------------------------------------------------
+# The cache locator
+# ---------------------------------------------------------------------------------------------
+
+_CHECKED_FOLDERS: set[str] = set()
+
+
+class _DeferredStamp:
+    """The source stamp of one function, computed when numba first compares or stores it.
+
+    numba asks the locator for the stamp when a dispatcher is created, which for an eager
+    ``njit`` is while the module is still being executed: callees defined further down, or
+    rebound by :func:`activate` later, are not there yet. numba only compares the stamp with
+    the stored one (``!=``) and pickles it, so both are deferred to the first load or save.
+    """
+
+    def __init__(self, py_func):
+        self._py_func = py_func
+
+    def __str__(self):
+        return kernel_digest(self._py_func)
+
+    def __eq__(self, other):
+        return str(self) == other
+
+    def __ne__(self, other):
+        return str(self) != other
+
+    def __hash__(self):
+        return hash(str(self))
+
+    def __reduce__(self):
+        return (str, (str(self),))
+
+
+def _make_locator(caching):
     class PackageCacheLocator(caching._CacheLocator):
         """numba cache locator for this package's functions (see the module docstring)."""
 
         def __init__(self, py_func, py_file):
-            self._py_file = py_file
+            self._py_func = py_func
             self._lineno = py_func.__code__.co_firstlineno
             self._cache_path = str(cache_root() / self.get_suitable_cache_subpath(py_file))
+
+        def ensure_cache_path(self):
+            private_folder(Path(self._cache_path))
+            if self._cache_path not in _CHECKED_FOLDERS:  # numba loads pickles from here
+                check_trusted(Path(self._cache_path), entries=True)
+                _CHECKED_FOLDERS.add(self._cache_path)
 
         def get_cache_path(self):
             return self._cache_path
 
         def get_source_stamp(self):
-            return package_source_hash()
+            return _DeferredStamp(self._py_func)
 
         def get_disambiguator(self):
             return str(self._lineno)
@@ -89,28 +251,91 @@ def _make_locator():
             self = cls(py_func, py_file)
             try:
                 self.ensure_cache_path()
+            except GearboxError:
+                raise
             except OSError:
                 return None  # not writable: numba's next locator decides
             return self
 
-    return caching, PackageCacheLocator
+    return PackageCacheLocator
 
 
-def _install_locator() -> bool:
-    """Put the package's locator first in numba's list; False if numba's layout is unknown."""
-    try:
-        caching, locator = _make_locator()
-        classes = caching._CacheImpl._locator_classes
-    except (ImportError, AttributeError):  # pragma: no cover - a numba without this layout
-        return False
+def _install_locator() -> None:
+    """Put the package's locator first in numba's list of locators."""
+    import numba
+    from numba.core import caching
+
+    impl = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl", None)
+    classes = getattr(impl, "_locator_classes", None)
+    base = getattr(caching, "_CacheLocator", None)
+    if not isinstance(classes, list) or base is None:
+        raise UnsupportedNumbaError(
+            f"numba {numba.__version__}: its cache internals (caching.CacheImpl._locator_classes, "
+            "caching._CacheLocator) are not those exudyn_gearbox hooks into; install a numba "
+            "version from 0.59 to 0.68 (pip install 'numba>=0.59,<0.69')")
+    locator = _make_locator(caching)
     if not any(getattr(c, "__name__", "") == locator.__name__ for c in classes):
         classes.insert(0, locator)
-    return True
+
+
+# ---------------------------------------------------------------------------------------------
+# Compile-time accounting
+# ---------------------------------------------------------------------------------------------
+
+_COMPILE = {"seconds": 0.0, "depth": 0, "start": 0.0, "misses": 0, "compile_depth": 0}
+_NOTICE: list = []
+
+
+def compile_seconds() -> float:
+    """Wall time [s] this process has spent in numba's compiler lock: compiling and loading
+    compiled code from the cache (0 before numba is activated)."""
+    extra = time.perf_counter() - _COMPILE["start"] if _COMPILE["depth"] else 0.0
+    return _COMPILE["seconds"] + extra
+
+
+def compilations() -> int:
+    """Number of top-level numba compilations (cache misses) in this process so far."""
+    return _COMPILE["misses"]
+
+
+def set_compile_notice(callback) -> None:
+    """Call ``callback()`` once, when the first top-level compilation of the process starts
+    (not on loads from the cache). ``None`` removes it."""
+    _NOTICE[:] = [] if callback is None else [callback]
+
+
+def _install_listeners() -> None:
+    from numba.core import event
+
+    class LockTimer(event.Listener):
+        def on_start(self, ev):
+            if _COMPILE["depth"] == 0:
+                _COMPILE["start"] = time.perf_counter()
+            _COMPILE["depth"] += 1
+
+        def on_end(self, ev):
+            _COMPILE["depth"] -= 1
+            if _COMPILE["depth"] == 0:
+                _COMPILE["seconds"] += time.perf_counter() - _COMPILE["start"]
+
+    class CompileWatch(event.Listener):
+        def on_start(self, ev):
+            if _COMPILE["compile_depth"] == 0:
+                _COMPILE["misses"] += 1
+                if _NOTICE:
+                    callback = _NOTICE.pop()
+                    callback()
+            _COMPILE["compile_depth"] += 1
+
+        def on_end(self, ev):
+            _COMPILE["compile_depth"] -= 1
+
+    event.register("numba:compiler_lock", LockTimer())
+    event.register("numba:compile", CompileWatch())
 
 
 LOCATOR_INSTALLED: bool | None = None
-"""True once the package's cache locator is active (False: numba's defaults apply; None: numba
-not imported yet)."""
+"""True once the package's cache locator is active (None: numba not activated yet)."""
 
 _PENDING: list = []
 
@@ -150,7 +375,9 @@ def activate() -> None:
     import numba
 
     if LOCATOR_INSTALLED is None:
-        LOCATOR_INSTALLED = _install_locator()
+        _install_locator()
+        _install_listeners()
+        LOCATOR_INSTALLED = True
     pending, _PENDING[:] = list(_PENDING), []
     for kernel in pending:
         kernel.dispatcher = numba.njit(cache=True, **kernel.options)(kernel.py_func)

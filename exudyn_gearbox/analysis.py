@@ -48,7 +48,7 @@ import math
 import numpy as np
 from scipy.signal import find_peaks
 
-from exudyn_gearbox.signal import local_maxima
+from exudyn_gearbox.signal import LINE_SEPARATION_BINS, local_maxima
 
 # --- single lines ------------------------------------------------------------------------
 
@@ -681,7 +681,7 @@ def characteristic_frequencies(metadata: dict) -> dict:
     return {"carriers": carriers, "candidates": cands, "step_grid_beat_hz": beat}
 
 
-def unresolved_pairs(named: dict, resolution: float, min_bins: float = 2.5) -> list[dict]:
+def unresolved_pairs(named: dict, resolution: float, min_bins: float = LINE_SEPARATION_BINS) -> list[dict]:
     """Pairs of named frequencies closer than ``min_bins`` bins of ``resolution`` [Hz].
 
     Two Hann-windowed lines closer than about 2.5 bins merge into one maximum (the main lobe is

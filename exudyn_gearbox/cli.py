@@ -39,11 +39,15 @@ class Progress:
     HEARTBEAT_TTY_S = 1.0
     HEARTBEAT_LOG_S = 5.0
 
-    def __init__(self, label: str, enabled: bool = True, delay: float = 1.0, expected_s: float | None = None):
+    def __init__(self, label: str, enabled: bool = True, delay: float = 1.0, expected_s: float | None = None,
+                 rate=None, method: str = ""):
         self.label = label
         self.enabled = enabled
         self.delay = delay
         self.expected_s = expected_s
+        self.rate = rate  # a runtime.RunRate: the run rates itself (adaptive solvers)
+        self.method = method
+        self.announced = False
         self.start = time.perf_counter()
         self.last_bucket = -1
         self.fraction = 0.0
@@ -53,7 +57,26 @@ class Progress:
 
     def __call__(self, fraction: float) -> None:
         self.fraction = fraction
+        if self.rate is not None:
+            self._rate(fraction)
         self._draw(fraction, redraw=False)
+
+    def _rate(self, fraction: float) -> None:
+        """Feed the run's own rate; announce a long run once, and show the same figure."""
+        from exudyn_gearbox.runtime import LONG_RUN_S, long_run_notice
+
+        self.rate.report(fraction)
+        estimate = self.rate.estimate()
+        if estimate is None:
+            return
+        self.expected_s = estimate.wall_s
+        if not self.announced and self.enabled and estimate.wall_s > LONG_RUN_S:
+            self.announced = True
+            with self._lock:
+                lead = "\n" if sys.stderr.isatty() and self.last_bucket >= 0 else ""
+                sys.stderr.write(lead + long_run_notice(estimate, self.method) + "\n")
+                sys.stderr.flush()
+                self.last_bucket = -1
 
     def _draw(self, fraction: float, redraw: bool) -> None:
         if not self.enabled:
@@ -111,11 +134,13 @@ def _print_json(data: dict) -> None:
 
 
 def _load(args):
-    """The parameter set of a command: --params, then the --set paths and the flag aliases."""
+    """The parameter set of a command: --params (a shipped set, a TOML file or a result file,
+    whose complete parameters it reads), then the --set paths and the flag aliases."""
     from exudyn_gearbox.parameters import load_parameters, parse_assignment
     from exudyn_gearbox.simulation import OVERRIDE_ALIASES, with_overrides
 
     params = load_parameters(args.params)
+    _warn_other_backend(args)
     overrides: dict[str, object] = {}
     for text in getattr(args, "set", None) or ():
         path, value = parse_assignment(text)
@@ -132,6 +157,22 @@ def _load(args):
                                "they set the same value; give one")
         aliases[keyword] = value
     return with_overrides(params, overrides, **aliases)
+
+
+def _warn_other_backend(args) -> None:
+    """``simulate --params RUN.npz`` of a result that ran on another backend than this --backend:
+    say so (the backend is no parameter; the numbers differ by rounding)."""
+    from exudyn_gearbox.parameters.document import RESULT_SUFFIXES
+
+    backend = args.backend if getattr(args, "func", None) is cmd_simulate else None
+    if backend is None or Path(str(args.params)).suffix not in RESULT_SUFFIXES:
+        return
+    from exudyn_gearbox.results import read_metadata
+
+    ran = read_metadata(args.params).get("backend")
+    if isinstance(ran, str) and ran != backend:
+        print(f"warning: --params {args.params}: that result ran on --backend {ran}; this run uses "
+              f"--backend {backend} (add --backend {ran} to repeat it)", file=sys.stderr)
 
 
 def _overridden_line(paths) -> str:
@@ -222,9 +263,11 @@ SUMMARY_MEAN = ("delta_a", "misalignment", "mesh_stiffness", "mesh_force")
 
 
 
-def simulation_summary(result, transient: float | None = None, n_peaks: int = 10) -> dict:
+def simulation_summary(result, transient: float | None = None, n_peaks: int = 10, timing: dict | None = None) -> dict:
     """The summary dict of ``simulate --json``; ``units`` gives the unit of every channel in
-    ``rms`` and ``mean``, each peak carries its amplitude's ``unit``."""
+    ``rms`` and ``mean``, each peak carries its amplitude's ``unit``. ``timing`` (keys
+    ``wall_time_s``, ``compile_time_s``, ``loop_time_s`` [s]) replaces the run's own times,
+    e.g. by the whole process's (:func:`process_timing`)."""
     from exudyn_gearbox.signal import default_transient
 
     from exudyn_gearbox.contact import contact_statistics, contact_warnings
@@ -243,8 +286,8 @@ def simulation_summary(result, transient: float | None = None, n_peaks: int = 10
         "t_end_s": meta.get("t_end_s"),
         "dt_s": meta.get("dt_s"),
         "steps": meta.get("steps"),
-        "wall_time_s": meta.get("wall_time_s"),
-        "compile_time_s": meta.get("compile_time_s"),
+        **{key: meta.get(key) for key in TIMING_KEYS},
+        **(timing or {}),
         "transient_s": t_start,
         "rms": {name: result.rms(name, t_start) for name in SUMMARY_RMS},
         "mean": {name: float(result.after(t_start)[name].mean()) for name in SUMMARY_MEAN},
@@ -256,6 +299,19 @@ def simulation_summary(result, transient: float | None = None, n_peaks: int = 10
         "warnings": contact_warnings(contact),
         "note": meta.get("note"),
     }
+
+
+TIMING_KEYS = ("wall_time_s", "compile_time_s", "loop_time_s")
+
+
+def process_timing(loop_s: float) -> dict:
+    """The process's own times [s]: wall time since it started, time in numba's compiler
+    (compiling or loading compiled code, every run of the process included) and ``loop_s``,
+    the time its integration loops took (probe runs included)."""
+    from exudyn_gearbox._compiled import compile_seconds
+    from exudyn_gearbox.runtime import process_seconds
+
+    return {"wall_time_s": process_seconds(), "compile_time_s": compile_seconds(), "loop_time_s": float(loop_s)}
 
 
 def peak_line(peak: dict, resolution_hz: float, input_speed_hz: float, mesh_frequency_hz: float) -> str:
@@ -276,13 +332,28 @@ def peak_line(peak: dict, resolution_hz: float, input_speed_hz: float, mesh_freq
             f"{peak['amplitude']:.4g} {peak['unit']}")
 
 
+def mesh_unresolved_line(resolution_hz: float, mesh_frequency_hz: float | None) -> str | None:
+    """The line printed instead of the spectral peaks when the spectrum's ``resolution_hz`` [Hz]
+    is too coarse to tell f_m [Hz] from 0 Hz and 2 f_m (fewer than
+    :data:`~exudyn_gearbox.signal.LINE_SEPARATION_BINS` bins apart), with the signal length
+    that resolves it; None when it is resolved (or f_m is not known)."""
+    from exudyn_gearbox.signal import LINE_SEPARATION_BINS
+
+    if not mesh_frequency_hz or LINE_SEPARATION_BINS * resolution_hz <= mesh_frequency_hz:
+        return None
+    return (f"spectral peaks of a_r1: none listed: the run is too short to resolve f_m = {mesh_frequency_hz:.5g} Hz "
+            f"(frequency resolution {resolution_hz:.3g} Hz, more than f_m / {LINE_SEPARATION_BINS:g}); that needs "
+            f">= {LINE_SEPARATION_BINS / mesh_frequency_hz:.3g} s of signal after the transient: a longer --t-end")
+
+
 def _print_simulation_text(summary: dict) -> None:
-    compile_note = ""
-    if summary.get("compile_time_s"):
-        compile_note = f", of which {summary['compile_time_s']:.3g} s compiling or loading compiled code"
+    parts = [f"{summary[key]:.3g} s {label}" for key, label in
+             (("loop_time_s", "integrating"), ("compile_time_s", "compiling or loading compiled code"))
+             if summary.get(key)]
+    of_which = f", of which {' and '.join(parts)}" if parts else ""
     print(f"simulated {summary['parameter_set']!r} on {summary['backend']} ({summary['solver']}, "
           f"coupling {summary['coupling']}): {summary['t_end_s']:.4g} s at dt {summary['dt_s']:.3g} s, "
-          f"{summary['steps']} steps in {summary['wall_time_s']:.3g} s wall time{compile_note}")
+          f"{summary['steps']} steps; {summary['wall_time_s']:.3g} s wall time{of_which}")
     print(f"parameters: {_overridden_line(summary['overridden'])}")
     print(f"input {summary['input_speed_hz']:.4g} Hz, mesh frequency f_m {summary['mesh_frequency_hz']:.5g} Hz; "
           f"statistics after t = {summary['transient_s']:.3g} s")
@@ -291,9 +362,13 @@ def _print_simulation_text(summary: dict) -> None:
           f"{r['misalignment']:.4g} {u['misalignment']}; mean mesh stiffness {mean['mesh_stiffness']:.4g} "
           f"{u['mesh_stiffness']}, mean mesh force {mean['mesh_force']:.4g} {u['mesh_force']}")
     df = summary["frequency_resolution_hz"]
-    print(f"largest spectral peaks of a_r1 (frequency resolution {df:.3g} Hz; a line lies within "
-          f"half a bin of its peak):")
-    for p in summary["peaks"]:
+    too_short = mesh_unresolved_line(df, summary["mesh_frequency_hz"])
+    if too_short:
+        print(too_short)
+    else:
+        print(f"largest spectral peaks of a_r1 (frequency resolution {df:.3g} Hz; a line lies within "
+              f"half a bin of its peak):")
+    for p in () if too_short else summary["peaks"]:
         print(peak_line(p, df, summary["input_speed_hz"], summary["mesh_frequency_hz"]))
     if summary.get("teeth_apart_fraction") is not None:
         print(f"tooth contact after the transient: teeth apart {100 * summary['teeth_apart_fraction']:.3g} % "
@@ -307,17 +382,16 @@ def _print_simulation_text(summary: dict) -> None:
         print(f"written: {summary['output']}")
 
 
-def _announce_long_run(system, settings, backend: str) -> float | None:
-    """Probe the run (:func:`exudyn_gearbox.runtime.estimate_run`); if it will be long, say so
-    on stderr with how to shorten it. Returns the estimated wall time [s], or None."""
+def _announce_long_run(system, settings, backend: str):
+    """Probe a fixed-step run (:func:`exudyn_gearbox.runtime.estimate_run`); if it will be
+    long, say so on stderr with how to shorten it. Returns the RunEstimate, or None (an
+    adaptive run is rated from its own progress instead: :class:`Progress`)."""
     from exudyn_gearbox.runtime import LONG_RUN_S, estimate_run, long_run_notice
 
     estimate = estimate_run(system, settings, backend)
-    if estimate is None:
-        return None
-    if estimate.wall_s > LONG_RUN_S:
+    if estimate is not None and estimate.wall_s > LONG_RUN_S:
         print(long_run_notice(estimate, settings.method), file=sys.stderr, flush=True)
-    return estimate.wall_s
+    return estimate
 
 
 def _check_simulate_args(args, params) -> None:
@@ -337,7 +411,8 @@ class _KeptOutputs:
 
 
 def _output_spec(args, system, dt: float) -> _KeptOutputs:
-    """--channels and --sample-rate checked against the system before the run."""
+    """--channels and --sample-rate, each by default the set's ``[outputs]`` entry (a result
+    file's: what it holds), checked against the system before the run."""
     from exudyn_gearbox.outputs import OutputSpec, resolve
 
     summary = tuple(dict.fromkeys(SUMMARY_RMS + SUMMARY_MEAN + CONTACT_CHANNELS))
@@ -345,7 +420,10 @@ def _output_spec(args, system, dt: float) -> _KeptOutputs:
         if args.channels is not None or args.sample_rate is not None:
             raise GearboxError("--channels and --sample-rate choose what --out writes; give --out FILE")
         return _KeptOutputs(OutputSpec(summary), None, 1)
-    spec = OutputSpec.parse(args.channels, args.sample_rate)
+    given, table = OutputSpec.parse(args.channels, args.sample_rate), system.params.outputs
+    spec = OutputSpec(table.channels if given.channels is None else given.channels,
+                      table.sample_rate if given.sample_rate is None else given.sample_rate)
+    args.sample_rate = spec.sample_rate  # the rate cmd_simulate decimates the file to
     resolved = resolve(spec, system, dt)  # unknown channel, rate not dividing 1/dt: errors here
     if spec.channels is None:
         return _KeptOutputs(None, None, resolved.store_every)
@@ -383,13 +461,18 @@ def cmd_simulate(args) -> int:
     _print_warnings(system)
     kept = _output_spec(args, system, params.solver.dt)
     _require_stable(system, params.solver)
-    expected = None if args.quiet else _announce_long_run(system, params.solver, args.backend)
+    from exudyn_gearbox.runtime import RunRate, adaptive
+
+    estimate = None if args.quiet else _announce_long_run(system, params.solver, args.backend)
+    rate = RunRate(params.solver.t_end) if adaptive(args.backend, params.solver.method) else None
     options = resolve_options(args.backend, params.solver.backend_options or {}, {})
     options["check_stability"] = False  # checked above, once for the probe and the run
-    with Progress(f"simulate ({args.backend})", enabled=not args.quiet, expected_s=expected) as progress:
+    with Progress(f"simulate ({args.backend})", enabled=not args.quiet, rate=rate, method=params.solver.method,
+                  expected_s=estimate.wall_s if estimate else None) as progress:
         result = get_backend(args.backend).simulate(system, params.solver, progress=progress,
                                                     outputs=kept.run, **options)
-    summary = simulation_summary(result, transient=args.transient)  # from every step
+    loop_s = (estimate.probe_loop_s if estimate else 0.0) + float(result.metadata.get("loop_time_s") or 0.0)
+    summary = simulation_summary(result, transient=args.transient, timing=process_timing(loop_s))  # every step
     written = None
     if args.out is not None:
         to_save = result.select(kept.file_channels) if kept.file_channels else result
@@ -429,10 +512,9 @@ def cmd_compare(args) -> int:
 # --- report ------------------------------------------------------------------------------
 def cmd_report(args) -> int:
     """Build the validation report (also what ``validation/report.py`` runs)."""
-    from exudyn_gearbox.files import check_output_folder
+    from exudyn_gearbox.report import build_report, check_report_folder  # no matplotlib until the build
 
-    out = check_output_folder(args.out, args.force)
-    from exudyn_gearbox.report import build_report  # after the check: it imports matplotlib
+    out = check_report_folder(args.out, args.force, "--out")  # before any work: not '.', not a user's folder
 
     start = time.perf_counter()
     with Progress("report", enabled=not args.quiet, delay=0.0) as progress:
@@ -495,16 +577,13 @@ def cmd_modes(args) -> int:
 # --- analyze -----------------------------------------------------------------------------
 def cmd_analyze(args) -> int:
     """Lines, sidebands and envelope lines of one channel of a saved result (docs/analysis.md)."""
-    import difflib
-
     from exudyn_gearbox import analysis
+    from exudyn_gearbox.outputs import nearest_names
     from exudyn_gearbox.results import SimulationResult
 
     run = Path(args.run)
     if run.suffix != ".npz":
         raise GearboxError(f"{args.run!r}: analyze reads .npz results (simulate --out RUN.npz)")
-    if not run.is_file():
-        raise GearboxError(f"result file {args.run!r} not found")
     band = None
     if args.envelope is not None:
         try:
@@ -516,15 +595,11 @@ def cmd_analyze(args) -> int:
         from exudyn_gearbox.files import check_output_file
 
         plot = check_output_file(args.plot, args.force, (".png", ".pdf", ".svg"), option="--plot")
-    try:
-        result = SimulationResult.load(run)
-    except GearboxError:
-        raise
-    except Exception as exc:  # not an npz, or not one written by save()
-        raise GearboxError(f"cannot read {args.run!r} as a saved result: {exc}") from None
+    result = SimulationResult.load(run)  # checked there: a file no analysis can use is refused
     if args.channel not in result.channels:
-        near = difflib.get_close_matches(args.channel, list(result.channels), n=3, cutoff=0.0)
-        raise GearboxError(f"no channel {args.channel!r} in {args.run!r}; nearest: {', '.join(near)}")
+        near = nearest_names(args.channel, result.channels, cutoff=0.0)
+        hint = f"nearest: {', '.join(near)}" if near else "it holds no channels"
+        raise GearboxError(f"no channel {args.channel!r} in {args.run!r} (names are case-sensitive); {hint}")
     if result.time.size < 32:
         raise GearboxError(f"{args.run!r} holds only {result.time.size} samples")
     t_end = float(result.time[-1])
@@ -670,8 +745,9 @@ METHOD_HELP = ("integrator (default from the parameter set): " + "; ".join(
 
 def _common(p, backend=True):
     p.add_argument("--params", default="default",
-                   help="shipped set (default, printed, flexible) or a .toml file merged over default "
-                        "(default: default)")
+                   help="shipped set (default, printed, flexible), a .toml file merged over default, or "
+                        "a result file (.npz, .csv of simulate --out) to run with its complete parameters "
+                        "again (default: default)")
     p.add_argument("--speed-hz", type=_positive_float, help="input shaft speed f_r1 [Hz] (> 0)")
     p.add_argument("--set", action="append", metavar="PATH=VALUE",
                    help="set one parameter by its TOML path, e.g. bearings.1.radial_clearance=2e-5 "
@@ -797,6 +873,42 @@ def _add_modes(sub) -> None:
     p.set_defaults(func=cmd_modes)
 
 
+def cmd_warmup(args) -> int:
+    from exudyn_gearbox.warmup import warm_up
+
+    def say(label, k, count):
+        if not args.quiet:
+            print(f"warmup [{k + 1}/{count}] {label}", file=sys.stderr, flush=True)
+
+    entries = warm_up(progress=say)
+    data = {"entries": [e.to_json() for e in entries], "compile_time_s": sum(e.compile_s for e in entries),
+            "compilations": sum(e.compilations for e in entries), "wall_time_s": sum(e.wall_s for e in entries)}
+    if args.json:
+        _print_json(data)
+        return 0
+    for e in entries:
+        what = f"{e.compilations} compiled" if e.compilations else "all loaded from the cache"
+        print(f"{e.label:<28} {e.compile_s:7.2f} s in numba ({what}), {e.wall_s:7.2f} s in all")
+    print(f"warmed {len(entries)} models in {data['wall_time_s']:.1f} s, of which {data['compile_time_s']:.1f} s "
+          f"compiling or loading compiled code ({data['compilations']} compilations)")
+    return 0
+
+
+def _add_warmup(sub) -> None:
+    p = sub.add_parser("warmup", help="compile the model's kernels into the cache ahead of use")
+    p.add_argument("--json", action="store_true", help="print the times as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=cmd_warmup)
+
+
+COMPILE_NOTICE = ("note: compiling the model's kernels for this model (after an install or an update of the "
+                  "package: about 2 min on a 2-core machine); later runs load them from the cache in about a second")
+
+
+def _notice_compiling() -> None:
+    print(COMPILE_NOTICE, file=sys.stderr, flush=True)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="exudyn-gearbox",
@@ -804,7 +916,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
-    for add in (_add_info, _add_simulate, _add_compare, _add_report, _add_modes, _add_analyze, _add_sweep):
+    for add in (_add_info, _add_simulate, _add_compare, _add_report, _add_modes, _add_analyze, _add_sweep,
+                _add_warmup):
         add(sub)
     return parser
 
@@ -817,18 +930,35 @@ def _quiet_broken_pipe() -> int:
     return EXIT_BROKEN_PIPE
 
 
+def _os_error_line(exc: OSError) -> str:
+    """``'path': reason`` of an ``OSError`` (both paths of a failed rename), or the reason alone."""
+    from exudyn_gearbox.files import os_error_text
+
+    paths = [repr(str(p)) for p in (exc.filename, exc.filename2) if p is not None]
+    return f"{' -> '.join(paths)}: {os_error_text(exc)}" if paths else os_error_text(exc)
+
+
 def _run(argv: list[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
     finally:
         sys.stdout.flush()  # --help, --version: meet a closed pipe here, not at interpreter exit
+    if not getattr(args, "quiet", False):
+        from exudyn_gearbox._compiled import set_compile_notice
+
+        set_compile_notice(_notice_compiling)
     try:
         status = args.func(args)
         sys.stdout.flush()
         return status
     except GearboxError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except BrokenPipeError:
+        raise  # stdout's reader has gone: main() exits quietly
+    except OSError as exc:  # a user's file the checks and writers did not name: one line, no traceback
+        print(f"error: {_os_error_line(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)

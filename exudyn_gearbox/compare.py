@@ -39,6 +39,7 @@ from exudyn_gearbox.model.linearization import (
     static_equilibrium,
 )
 from exudyn_gearbox.errors import SimulationUnstable
+from exudyn_gearbox.model.stability import require_explicit_stable
 from exudyn_gearbox.model.system import build_system
 from exudyn_gearbox.signal import default_transient
 
@@ -358,6 +359,17 @@ def _every(result, stride: int):
 
 
 # --- all of it ----------------------------------------------------------------------------------
+def compare_advice(params) -> str:
+    """The end of the too-stiff message for ``compare``: it runs RK4 on both backends whatever
+    ``solver.method`` says, so only a smaller --dt helps (the placeholder ``{max_dt}`` [s] is
+    filled in by :func:`~exudyn_gearbox.model.stability.require_explicit_stable`)."""
+    method = params.solver.method
+    ignored = (f" (solver.method = {method!r} is not used: compare always runs RK4)"
+               if method not in ("rk4", "rk4-aligned") else "")
+    return (f"compare runs the same RK4 on both backends{ignored}, so it needs --dt below {{max_dt}} s "
+            "(and a short --t-end), or another parameter set")
+
+
 def run_comparison(params, t_end: float = 0.2, dt: float = 1e-5, progress=None) -> dict:
     """Compare the Exudyn backend with the numpy reference on one parameter set.
 
@@ -389,6 +401,7 @@ def run_comparison(params, t_end: float = 0.2, dt: float = 1e-5, progress=None) 
             progress(min(1.0, max(0.0, fraction)))
 
     system = build_system(params)
+    require_explicit_stable(system, dt, compare_advice(params))  # before any matrix or run
     out: dict = {"parameter_set": params.name, "t_end_s": t_end, "dt_s": dt,
                  "coupling": params.options.coupling}
     mats = compare_matrices(system)

@@ -5,12 +5,14 @@ the Hertz constants of the bearings, the static equilibrium and the stability ve
 linearised system) is a pure function of the parameters and of the package's code. Computing
 it needs numba and scipy (about 1.5 s of imports and 0.7 s of work on a 2-core machine), which
 is as long as the paper case's whole integration. So each result is stored once, as an
-``.npz`` file of float64 arrays, in ``~/.cache/exudyn_gearbox/derived-<package hash>/``:
+``.npz`` file of float64 arrays, in ``<cache home>/derived/``
+(:func:`exudyn_gearbox.cache_folders.cache_home`, mode 0700):
 
 * the key of an entry is a SHA-256 over a canonical encoding of every input (dataclass fields
-  by name, floats by their exact hexadecimal form, arrays by dtype, shape and bytes) and the
-  folder is named after the hash of all package sources (:func:`~exudyn_gearbox._compiled.package_source_hash`),
-  so an edit of any package file, or of any input, misses the cache;
+  by name, floats by their exact hexadecimal form, arrays by dtype, shape and bytes) and of the
+  sources of the code that computes it (``code``: the modules or subpackages named by each
+  call site, :func:`code_digest`), so an edit of that code, or of any input, misses the
+  cache, and an edit elsewhere (CLI, report, analysis) does not;
 * entries are written atomically (temporary file, then rename): a reader sees a whole entry or
   none; an unreadable entry is recomputed and replaced;
 * a value read back is the value stored bit for bit, so results with and without the cache are
@@ -28,7 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
-from exudyn_gearbox._compiled import cache_home, package_source_hash
+from exudyn_gearbox.cache_folders import cache_home, check_trusted, private_folder
+
+PACKAGE_ROOT = Path(__file__).resolve().parent
 
 
 def enabled() -> bool:
@@ -37,8 +41,34 @@ def enabled() -> bool:
 
 
 def folder() -> Path:
-    """The cache folder of this version of the package sources."""
-    return cache_home() / f"derived-{package_source_hash()}"
+    """The folder of the derived-physics entries."""
+    return cache_home() / "derived"
+
+
+_CODE_DIGESTS: dict[tuple, str] = {}
+
+
+def code_digest(code: tuple[str, ...]) -> str:
+    """SHA-256 (32 hex digits) of the sources of ``code``: paths relative to the package
+    folder, each a module file (``"layout.py"``) or a subpackage (``"physics"``: every ``.py``
+    file in it)."""
+    if code not in _CODE_DIGESTS:
+        digest = hashlib.sha256()
+        for part in code:
+            root = PACKAGE_ROOT / part
+            if not root.exists():
+                raise ValueError(f"derived_cache code {part!r}: no such module or subpackage")
+            for path in sorted(root.rglob("*.py")) if root.is_dir() else [root]:
+                digest.update(path.relative_to(PACKAGE_ROOT).as_posix().encode() + b"\0")
+                digest.update(path.read_bytes())
+        _CODE_DIGESTS[code] = digest.hexdigest()[:32]
+    return _CODE_DIGESTS[code]
+
+
+PHYSICS_CODE = ("physics",)
+"""The code of the per-component derived physics (mesh tables, Hertz constants)."""
+SYSTEM_CODE = ("physics", "model", "layout.py", "_compiled.py")
+"""The code of what is derived from an assembled system (static equilibrium, stability)."""
 
 
 def _encode(value, out: list) -> None:
@@ -94,6 +124,8 @@ def load(kind: str, key: str) -> dict[str, np.ndarray] | None:
     if not enabled():
         return None
     path = _path(kind, key)
+    check_trusted(path.parent)
+    check_trusted(path)
     try:
         with np.load(path, allow_pickle=False) as entry:
             return {name: entry[name] for name in entry.files}
@@ -109,7 +141,7 @@ def store(kind: str, key: str, arrays: dict) -> None:
         return
     path = _path(kind, key)
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
+        private_folder(path.parent)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".npz", dir=path.parent)
         try:
             with os.fdopen(fd, "wb") as handle:
@@ -122,7 +154,7 @@ def store(kind: str, key: str, arrays: dict) -> None:
         return  # read-only home, full disk: the cache is an optimisation only
 
 
-def cached(kind: str, key_parts: tuple, compute) -> dict[str, np.ndarray]:
+def cached(kind: str, key_parts: tuple, compute, *, code: tuple[str, ...]) -> dict[str, np.ndarray]:
     """The arrays of ``compute()`` for these inputs, from the cache or computed and stored.
 
     Parameters
@@ -133,8 +165,11 @@ def cached(kind: str, key_parts: tuple, compute) -> dict[str, np.ndarray]:
         Every input the result depends on (see :func:`fingerprint`).
     compute : callable
         ``() -> dict[str, array_like]``; its values are stored as numpy arrays.
+    code : tuple of str
+        The modules and subpackages whose code computes it (:func:`code_digest`), e.g.
+        :data:`PHYSICS_CODE`.
     """
-    key = fingerprint(kind, *key_parts)
+    key = fingerprint(kind, code_digest(code), *key_parts)
     hit = load(kind, key)
     if hit is not None:
         return hit

@@ -49,6 +49,7 @@ class ResolvedOutputs:
 
     channels: tuple  # Channel objects, in the order asked for
     store_every: int
+    requested: OutputSpec = OutputSpec()  # what was asked for (a result's [outputs] table)
 
     def select(self, source: str, system) -> np.ndarray:
         """Indices the backend reads for the channels of ``source`` (q, v, a: DOF; aux: output)."""
@@ -60,6 +61,19 @@ class ResolvedOutputs:
                         dtype=np.int64)
 
 
+def nearest_names(name: str, names, n: int = 3, cutoff: float = 0.5) -> list[str]:
+    """Up to ``n`` of ``names`` nearest to ``name`` (a mistyped channel): the names equal to it
+    but for case first (``A_R1`` gives ``a_r1``), then :func:`difflib.get_close_matches` of the
+    lower-cased names with ``cutoff``."""
+    names = list(names)
+    by_lower: dict[str, str] = {}
+    for candidate in names:
+        by_lower.setdefault(candidate.lower(), candidate)
+    same = [c for c in names if c.lower() == name.lower()]
+    close = [by_lower[m] for m in difflib.get_close_matches(name.lower(), list(by_lower), n=n, cutoff=cutoff)]
+    return list(dict.fromkeys(same + close))[:n]
+
+
 def resolve(spec: OutputSpec | None, system, dt: float) -> ResolvedOutputs:
     """Check ``spec`` against ``system``'s channels and the step ``dt`` [s]."""
     spec = spec or OutputSpec()
@@ -69,12 +83,12 @@ def resolve(spec: OutputSpec | None, system, dt: float) -> ResolvedOutputs:
     else:
         unknown = [n for n in spec.channels if n not in registry]
         if unknown:
-            near = difflib.get_close_matches(unknown[0], list(registry), n=3, cutoff=0.5)
+            near = nearest_names(unknown[0], registry)
             hint = f"; nearest: {', '.join(near)}" if near else ""
             raise ParameterError(f"channel {unknown[0]!r} does not exist{hint} "
                                  "(exudyn-gearbox info --channels lists them)")
         channels = tuple(registry[n] for n in dict.fromkeys(spec.channels))
-    return ResolvedOutputs(channels, store_every(spec.sample_rate, dt))
+    return ResolvedOutputs(channels, store_every(spec.sample_rate, dt), spec)
 
 
 def store_every(sample_rate: float | None, dt: float) -> int:
@@ -117,13 +131,37 @@ def channel_metadata(channels) -> dict:
     return {ch.name: {"unit": ch.unit, "description": ch.description} for ch in channels}
 
 
+_SAME_SETTING_RTOL = 1e-12  # a backend's dt_s / t_end_s that differ by rounding only are the set's
+
+
+def run_parameters(params, metadata: dict, requested: OutputSpec):
+    """``params`` as a run used them: the solver method, step and end time the backend reports
+    in ``metadata`` (``solver``, ``dt_s``, ``t_end_s``: a backend may be given other settings
+    than the set's) and ``requested`` as the ``[outputs]`` table."""
+    from dataclasses import replace
+
+    from exudyn_gearbox.parameters.output_table import OutputSettings
+
+    solver = params.solver
+    ran = {"dt": metadata.get("dt_s", solver.dt), "t_end": metadata.get("t_end_s", solver.t_end)}
+    changed = {key: float(value) for key, value in ran.items()
+               if abs(value - getattr(solver, key)) > _SAME_SETTING_RTOL * getattr(solver, key)}
+    if metadata.get("solver", solver.method) != solver.method:
+        changed["method"] = metadata["solver"]
+    if changed:
+        solver = replace(solver, **changed)
+    table = OutputSettings(channels=requested.channels, sample_rate=requested.sample_rate)
+    return replace(params, solver=solver, outputs=table)
+
+
 def make_result(system, time, rows: dict, outputs: ResolvedOutputs, metadata: dict):
     """The :class:`~exudyn_gearbox.results.SimulationResult` of a run.
 
     ``rows`` maps each source (``"q"``, ``"v"``, ``"a"``, ``"aux"``) to a channel-major array
     whose rows follow ``outputs.select(source, system)``.
     """
-    from exudyn_gearbox.results import SimulationResult, package_versions
+    from exudyn_gearbox.parameters.document import DOCUMENT_FORMAT, parameters_document
+    from exudyn_gearbox.results import SimulationResult, package_versions, source_commit
 
     counters = {source: 0 for source in ("q", "v", "a", "aux")}
     channels = {}
@@ -133,8 +171,11 @@ def make_result(system, time, rows: dict, outputs: ResolvedOutputs, metadata: di
         counters[ch.source] += 1
     meta = {
         "parameter_set": system.params.name,
-        "parameters": system.params.to_dict(),
+        "parameters": parameters_document(run_parameters(system.params, metadata, outputs.requested)),
+        "parameters_format": DOCUMENT_FORMAT,
+        "overrides": dict(system.params.overrides),
         "versions": package_versions(),
+        "git_commit": source_commit(),
         "mesh_frequency_hz": system.mesh_frequency,
         "input_speed_hz": system.input_speed,
         "output_speed_hz": system.output_speed,

@@ -1,33 +1,50 @@
-"""How long a simulation will take, estimated before it starts from a short probe run.
+"""How long a simulation will take: measured, not modelled, and the process's own times.
 
-The estimate is a measurement, not a model: the same backend, solver and system are run over
-a short simulated time, and the wall time is extrapolated linearly in simulated time.
+* Fixed-step solvers (``rk4``, ``rk4-aligned``; on Exudyn every method): before the run,
+  :func:`estimate_run` times two short probe runs of ``PROBE_STEPS`` and
+  ``PROBE_GROWTH * PROBE_STEPS`` steps and takes the cost of a step from their difference,
+  which cancels what does not grow with the step count (building an Exudyn model, the first
+  call into compiled code, allocating the outputs). The cost of a step does not depend on t,
+  so this is accurate to the timing noise. A probe whose first part alone already takes
+  ``PROBE_BUDGET_S`` is extrapolated from that part.
+* Adaptive stiff solvers (numpy ``radau``, ``bdf``): the first steps from the zero state are
+  the start-up transient, where the step size is far below its settled value; a probe of
+  them over-estimated a run by 40 times (issue 21). So no probe is run: :class:`RunRate`
+  follows the real run's own progress reports and, once the run has taken ``SETTLE_S``, takes
+  the rate over the latest half of the elapsed wall time, after the start-up. The CLI
+  announces a long run from it and the progress bar shows the same figure.
 
-* Fixed-step solvers (``rk4``, ``rk4-aligned``; on Exudyn every method): the probe runs
-  ``PROBE_STEPS`` steps (or the whole run, if shorter). The cost of a step does not depend on
-  t, so this is accurate to the timing noise; the numpy backend's compile or cache-load time is
-  left out (``loop_time_s``), since the probe has already paid it for the real run.
-* Adaptive stiff solvers (numpy ``radau``, ``bdf``): the probe integrates up to
-  ``PROBE_ADAPTIVE_STEPS`` x dt and is stopped once ``PROBE_BUDGET_S`` of wall time has passed;
-  the rate is taken at the last progress report (every 1 % of the probe's span). It starts
-  from the same zero state as the run, so the start-up transient is in it, and the machine's
-  load at the time of the probe; the figure is an order of magnitude, good to a factor of a few.
-
-The probe runs without the backends' explicit-stability check (check it first, as the CLI does).
-A probe that fails for any reason (an unstable step, an unknown method) gives no estimate; the
-real run then reports the problem itself.
+:func:`process_seconds` is the wall time of the whole process, for the summary's
+``wall_time_s`` (with ``compile_time_s`` from :func:`exudyn_gearbox._compiled.compile_seconds`
+and ``loop_time_s`` from the backends' and probes' loops).
 """
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass, replace
 
-PROBE_STEPS = 2000           # steps of a fixed-step probe [-]
-PROBE_ADAPTIVE_STEPS = 1000  # span of an adaptive probe, in steps dt [-]
-PROBE_BUDGET_S = 1.0         # wall-clock budget of an adaptive probe [s]
+PROBE_STEPS = 1000           # steps of the first fixed-step probe [-]
+PROBE_GROWTH = 4             # the second probe runs this many times as many steps [-]
+PROBE_BUDGET_S = 2.0         # a first probe this long is extrapolated alone [s]
+SETTLE_S = 4.0               # an adaptive run is rated after this much wall time [s]
 LONG_RUN_S = 30.0            # a run estimated longer than this is announced [s]
 ADAPTIVE_METHODS = ("radau", "bdf")
+
+_IMPORT_TIME = time.perf_counter()
+
+
+def process_seconds() -> float:
+    """Wall time [s] since this process started (Linux: from ``/proc/self/stat``; elsewhere
+    since this module was imported)."""
+    try:
+        with open("/proc/self/stat", "rb") as handle:
+            fields = handle.read().rsplit(b")", 1)[1].split()
+        started = int(fields[19]) / os.sysconf("SC_CLK_TCK")  # field 22: start time after boot
+        return max(time.clock_gettime(time.CLOCK_BOOTTIME) - started, 0.0)
+    except (OSError, ValueError, IndexError, AttributeError):
+        return time.perf_counter() - _IMPORT_TIME
 
 
 @dataclass(frozen=True)
@@ -41,86 +58,108 @@ class RunEstimate:
     per_simulated_s : float
         Wall time per simulated second [s/s].
     probe_simulated_s, probe_wall_s : float
-        Simulated time the probe covered and the wall time it took [s].
+        Simulated time the measurement covered and the wall time it took [s].
+    probe_loop_s : float
+        Wall time the probe runs spent in their integration loops [s] (0 for an estimate
+        taken from the run itself).
+    source : str
+        How it was measured, for the announcement.
     """
 
     wall_s: float
     per_simulated_s: float
     probe_simulated_s: float
     probe_wall_s: float
+    probe_loop_s: float = 0.0
+    source: str = "probe"
 
 
-class _BudgetReached(Exception):
-    """Raised from the progress callback to stop an adaptive probe."""
-
-
-def _adaptive(backend: str, method: str) -> bool:
+def adaptive(backend: str, method: str) -> bool:
+    """True for a method whose step size adapts (estimated from the run, :class:`RunRate`)."""
     return backend == "numpy" and method in ADAPTIVE_METHODS
 
 
-def _probe_fixed(run, settings) -> tuple[float, float]:
-    """Run ``PROBE_STEPS`` fixed steps; returns (simulated [s], wall [s])."""
-    steps = max(1, min(PROBE_STEPS, round(settings.t_end / settings.dt)))
+def _timed_probe(run, settings, steps: int) -> tuple[float, float, float]:
+    """(simulated [s], wall [s], loop [s]) of a probe run of ``steps`` steps."""
     probe = replace(settings, t_end=steps * settings.dt)
     start = time.perf_counter()
-    meta = run(probe, None).metadata
-    wall = meta.get("loop_time_s") or meta.get("wall_time_s") or (time.perf_counter() - start)
-    return probe.t_end, float(wall)
+    meta = run(probe).metadata
+    wall = time.perf_counter() - start
+    return probe.t_end, wall, float(meta.get("loop_time_s") or 0.0)
 
 
-def _probe_adaptive(run, settings) -> tuple[float, float]:
-    """Integrate until the wall budget is spent; returns (simulated [s], wall [s])."""
-    span = min(settings.t_end, PROBE_ADAPTIVE_STEPS * settings.dt)
-    probe = replace(settings, t_end=span)
-    start = time.perf_counter()
-    reached = [0.0, 0.0]  # simulated time, wall time at the last progress report
-
-    def watch(fraction: float) -> None:
-        reached[:] = [fraction * span, time.perf_counter() - start]
-        if reached[1] > PROBE_BUDGET_S and fraction < 1.0:
-            raise _BudgetReached
-
-    try:
-        run(probe, watch)
-    except _BudgetReached:
-        pass
-    else:
-        reached[:] = [span, time.perf_counter() - start]
-    if reached[0] <= 0.0:
-        raise _BudgetReached("no progress report within the probe")
-    return reached[0], reached[1]
+def _probe_fixed(run, settings) -> RunEstimate:
+    """Two probes of n and PROBE_GROWTH n steps; the rate from their difference."""
+    total = max(1, round(settings.t_end / settings.dt))
+    small = min(PROBE_STEPS, total)
+    s1, w1, l1 = _timed_probe(run, settings, small)
+    if small == total or (l1 or w1) >= PROBE_BUDGET_S:  # slow steps: the loop alone suffices
+        rate = (l1 or w1) / s1
+        return RunEstimate(rate * settings.t_end, rate, s1, w1, l1)
+    large = min(PROBE_GROWTH * small, total)
+    s2, w2, l2 = _timed_probe(run, settings, large)
+    rate = (w2 - w1) / (s2 - s1)
+    if rate <= 0.0:  # timing noise swamped the difference: the larger probe alone
+        rate = w2 / s2
+    return RunEstimate(rate * settings.t_end, rate, s1 + s2, w1 + w2, l1 + l2)
 
 
 def estimate_run(system, settings, backend: str = "numpy") -> RunEstimate | None:
-    """Estimate the wall time of ``backend.simulate(system, settings)`` from a probe run.
-
-    Parameters
-    ----------
-    system : GearboxSystem
-    settings : SolverSettings
-        The run's settings (``t_end`` [s], ``dt`` [s], ``method``).
-    backend : str
-        ``"numpy"`` or ``"exudyn"``.
+    """Estimate the wall time of ``backend.simulate(system, settings)`` from probe runs
+    (fixed-step methods; see the module docstring).
 
     Returns
     -------
     RunEstimate or None
-        None if the probe failed (the run itself will say why).
+        None for an adaptive method (rated from the run itself, :class:`RunRate`) and if a
+        probe failed (the run itself will say why).
     """
+    if adaptive(backend, settings.method):
+        return None
     from exudyn_gearbox.backends import get_backend
 
     module = get_backend(backend)
 
-    def run(probe_settings, progress):
-        return module.simulate(system, probe_settings, progress=progress, check_stability=False)
+    def run(probe_settings):
+        return module.simulate(system, probe_settings, progress=None, check_stability=False)
 
-    probe = _probe_adaptive if _adaptive(backend, settings.method) else _probe_fixed
     try:
-        simulated, wall = probe(run, settings)
+        return _probe_fixed(run, settings)
     except Exception:
         return None
-    rate = wall / simulated
-    return RunEstimate(rate * settings.t_end, rate, simulated, wall)
+
+
+class RunRate:
+    """The rate of a running simulation from its progress reports (fraction done).
+
+    After ``settle_s`` of wall time, :meth:`estimate` extrapolates the remaining simulated
+    time at the rate of the latest half of the elapsed wall time: the start-up transient of
+    an adaptive solver, with its small steps, is left behind.
+    """
+
+    def __init__(self, t_end: float, settle_s: float = SETTLE_S):
+        self.t_end = float(t_end)
+        self.settle_s = float(settle_s)
+        self.start = time.perf_counter()
+        self.reports: list[tuple[float, float]] = [(0.0, 0.0)]  # (wall [s], fraction)
+
+    def report(self, fraction: float) -> None:
+        """Record that ``fraction`` of the run is done now."""
+        self.reports.append((time.perf_counter() - self.start, float(fraction)))
+
+    def estimate(self) -> RunEstimate | None:
+        """The estimate of the whole run's wall time, or None before ``settle_s`` or progress."""
+        wall, done = self.reports[-1]
+        if wall < self.settle_s or done <= 0.0:
+            return None
+        half = 0.5 * wall
+        earlier = [r for r in self.reports if r[0] <= half][-1]
+        span = done - earlier[1]
+        if span <= 0.0:
+            return None
+        rate = (wall - earlier[0]) / (span * self.t_end)  # wall s per simulated s
+        total = wall + rate * (1.0 - done) * self.t_end
+        return RunEstimate(total, rate, span * self.t_end, wall - earlier[0], source="run")
 
 
 def duration_text(seconds: float) -> str:
@@ -135,9 +174,11 @@ def duration_text(seconds: float) -> str:
 def long_run_notice(estimate: RunEstimate, method: str) -> str:
     """The stderr line announcing a long run: estimate, its source, how to shorten it."""
     t_fit = LONG_RUN_S / estimate.per_simulated_s
+    measured = (f"from {estimate.probe_wall_s:.2g} s of probe runs" if estimate.source == "probe" else
+                f"measured over the last {estimate.probe_wall_s:.2g} s of this run")
     return (
         f"note: this run takes about {duration_text(estimate.wall_s)} "
         f"({estimate.per_simulated_s:.3g} s of wall time per simulated second with --method {method}, "
-        f"from a {estimate.probe_wall_s:.2g} s probe run); to shorten it use --t-end {t_fit:.2g} "
+        f"{measured}); to shorten it use --t-end {t_fit:.2g} "
         f"(about {LONG_RUN_S:.0f} s) or another --method (rk4 for non-stiff sets, radau or bdf for stiff ones)"
     )

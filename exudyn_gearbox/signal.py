@@ -16,6 +16,8 @@ from exudyn_gearbox.errors import GearboxError
 
 DEFAULT_TRANSIENT_FRACTION = 0.25
 DEFAULT_TRANSIENT_MAX = 0.5  # [s]
+LINE_SEPARATION_BINS = 2.5
+"""Bins two Hann-windowed lines must lie apart to show as two maxima (the main lobe is +-2 bins)."""
 
 
 def default_transient(t_end: float) -> float:
@@ -153,11 +155,14 @@ def round_to_uncertainty(value: float, uncertainty: float) -> str:
     """``value`` printed to the digit the ``uncertainty`` supports (same unit as the value).
 
     The last printed digit is the first place whose unit is >= the uncertainty: 2073.3 +- 3.3
-    prints as "2070", 69.11 +- 0.11 as "69", 3.0048 +- 0.0048 as "3.00".
+    prints as "2070", 69.11 +- 0.11 as "69", 3.0048 +- 0.0048 as "3.00"; but a value larger
+    than its uncertainty keeps its leading digit (26.7 +- 13.3 prints as "30", not "0").
     """
     if not (math.isfinite(uncertainty) and uncertainty > 0):
         return f"{value:g}"
     place = math.ceil(math.log10(uncertainty) - 1e-12)
+    if abs(value) > uncertainty:
+        place = min(place, math.floor(math.log10(abs(value))))
     if place <= 0:
         return f"{value:.{-place}f}"
     return f"{round(value, -place):.0f}"

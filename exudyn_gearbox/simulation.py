@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from exudyn_gearbox.backends import backends_with_method, get_backend, resolve_options
+from exudyn_gearbox.backends import REGISTRY, backends_with_method, get_backend, resolve_options
 from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.model.system import build_system
 from exudyn_gearbox.outputs import OutputSpec
@@ -53,20 +53,35 @@ def with_overrides(params: GearboxParameters, overrides: Mapping[str, object] | 
     return override_parameters(params, paths)
 
 
+def check_backend(params: GearboxParameters, backend: str, explicit: Mapping[str, object] | None = None) -> dict:
+    """The options a run of ``params`` passes to ``backend`` (:func:`resolve_options`: its
+    ``[solver.<backend>]`` table under ``explicit``), after checking that the backend exists and
+    runs ``params.solver.method``. One-line :class:`ParameterError` otherwise; the backend is not
+    imported (a sweep checks each case with this before anything runs)."""
+    if backend not in REGISTRY:
+        raise ParameterError(f"backend = {backend!r}: must be one of {', '.join(REGISTRY)}")
+    options = resolve_options(backend, params.solver.backend_options or {}, dict(explicit or {}))
+    if params.solver.method not in REGISTRY[backend].methods:
+        raise ParameterError(backends_with_method(params.solver.method, backend))
+    return options
+
+
 def simulate(params: GearboxParameters | str = "default", backend: str = "numpy",
              progress=None, outputs: OutputSpec | None = None, **backend_options) -> SimulationResult:
     """Simulate a parameter set on a backend; returns the shared :class:`SimulationResult`.
 
-    ``params`` may be a :class:`GearboxParameters` or a set name / TOML path; ``outputs``
-    chooses the channels and sample rate kept; ``backend_options`` are the backend's own,
+    ``params`` may be a :class:`GearboxParameters` or a set name / TOML path / result file;
+    ``outputs`` chooses the channels and sample rate kept (default: the set's ``[outputs]``
+    table, every channel at every step unless the set says otherwise); ``backend_options`` are
+    the backend's own,
     over those of the set's ``[solver.<backend>]`` table (checked: an unknown one is an error
     naming the valid ones).
     """
     if not isinstance(params, GearboxParameters):
         params = load_parameters(params)
+    if outputs is None:  # the set's [outputs] table (a result file's: the same channels again)
+        outputs = OutputSpec(params.outputs.channels, params.outputs.sample_rate)
     module = get_backend(backend)
-    options = resolve_options(backend, params.solver.backend_options or {}, backend_options)
-    if params.solver.method not in module.METHODS:
-        raise ParameterError(backends_with_method(params.solver.method, backend))
+    options = check_backend(params, backend, backend_options)
     system = build_system(params)
     return module.simulate(system, params.solver, progress=progress, outputs=outputs, **options)

@@ -70,6 +70,7 @@ from exudyn.itemInterface import (
     SensorBody,
 )
 
+from exudyn_gearbox._compiled import compile_seconds
 from exudyn_gearbox.backends import REGISTRY, backends_with_method
 from exudyn_gearbox.errors import ParameterError, SimulationUnstable
 from exudyn_gearbox.model.kernel_templates import (
@@ -610,6 +611,7 @@ class ExudynGearbox:
             first = self._force_objects[0].ints  # one object reports progress
             first[_I["countdown"]] = first[_I["interval"]] = interval
         start = _time.perf_counter()
+        compiled_before = compile_seconds()
         failure = None
         printing = exu.config.printToConsole
         exu.config.printToConsole = False  # the solver's "DYNAMIC SOLVER FAILED" banner
@@ -669,6 +671,8 @@ class ExudynGearbox:
             "coupling": system.params.options.coupling,
             "steps": n_steps,
             "wall_time_s": wall,
+            "compile_time_s": compile_seconds() - compiled_before,
+            "loop_time_s": wall - (compile_seconds() - compiled_before),
             "us_per_step": 1e6 * wall / max(n_steps, 1),
             "user_function_calls": calls,
             "user_function_cache_hits": sum(int(f.ints[_I["hits"]]) for f in self._force_objects),

@@ -26,6 +26,7 @@ import time as _time
 
 import numpy as np
 
+from exudyn_gearbox._compiled import compile_seconds
 from exudyn_gearbox.backends import REGISTRY
 from exudyn_gearbox.errors import ParameterError, SimulationUnstable
 from exudyn_gearbox.model.equations import acceleration_reference, linear_arguments
@@ -85,6 +86,7 @@ def simulate(system, settings=None, progress=None, outputs: OutputSpec | None = 
     if engine not in ("numba", "python"):
         raise ParameterError(f"engine = {engine!r}: must be 'numba' or 'python'")
     start = _time.perf_counter()
+    compiled_before = compile_seconds()
     if settings.method in ("radau", "bdf"):
         t, rows, info = _run_scipy(system, settings, progress, resolved)
     else:
@@ -97,10 +99,17 @@ def simulate(system, settings=None, progress=None, outputs: OutputSpec | None = 
         else:
             t, rows, info = _run_rk4_compiled(system, settings, progress, resolved)
     wall = _time.perf_counter() - start
+    compile_time = compile_seconds() - compiled_before
     meta = {"backend": NAME, "engine": engine, "solver": settings.method, "dt_s": settings.dt,
-            "t_end_s": settings.t_end, "coupling": system.params.options.coupling, "wall_time_s": wall}
+            "t_end_s": settings.t_end, "coupling": system.params.options.coupling, "wall_time_s": wall,
+            "compile_time_s": compile_time, "loop_time_s": wall - compile_time}
     meta.update(info)
     return make_result(system, t, rows, resolved, meta)
+
+
+PROGRESS_STEP_ADAPTIVE = 1e-3
+"""An adaptive run reports progress every this fraction of its simulated time [-]: often enough
+for :class:`~exudyn_gearbox.runtime.RunRate` to rate a stiff run a few seconds in."""
 
 
 def _n_steps(settings) -> int:
@@ -136,10 +145,8 @@ def _run_rk4_compiled(system, settings, progress, resolved):
     limits = state_limits(system)
     chunk = max(1, min(n_steps, 20000))
     done = 0
-    compile_start = _time.perf_counter()
     kernel.rk4_chunk(0.0, dt, 0, 0, q, v, lin, data, idx, aligned, limits, every, q_sel, v_sel,
                      a_sel, aux_sel, out_q, out_v, out_a, out_aux, 0)  # compiles, or loads the cache
-    compile_time = _time.perf_counter() - compile_start
     loop_start = _time.perf_counter()
     while done < n_steps:
         m = min(chunk, n_steps - done)
@@ -160,8 +167,7 @@ def _run_rk4_compiled(system, settings, progress, resolved):
             q[q_sel], v[v_sel], acc[a_sel], aux[aux_sel])
     loop_time = _time.perf_counter() - loop_start
     rows = {"q": out_q, "v": out_v, "a": out_a, "aux": out_aux}
-    return _times(n_store, every, dt), rows, {"steps": n_steps, "compile_time_s": compile_time,
-                                               "loop_time_s": loop_time}
+    return _times(n_store, every, dt), rows, {"steps": n_steps, "loop_time_s": loop_time}
 
 
 def _run_rk4_python(system, settings, progress, resolved):
@@ -219,7 +225,7 @@ def _run_scipy(system, settings, progress, resolved):
 
     def rhs(t, y):
         kernel.acceleration(t, y[:n].copy(), y[n:].copy(), lin, data, idx, -1, acc, aux)
-        if progress and t - last[0] > 0.01 * t_end:
+        if progress and t - last[0] > PROGRESS_STEP_ADAPTIVE * t_end:
             last[0] = t
             progress(min(t / t_end, 1.0))
         return np.concatenate([y[n:], acc])

@@ -35,6 +35,31 @@ def _csr(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return ptr, cols.astype(np.int64), np.ascontiguousarray(matrix[rows, cols], dtype=float)
 
 
+def coupled_blocks(matrix: np.ndarray) -> np.ndarray:
+    """Block number (n,) of each row of a square matrix: rows i and j are in one block iff a
+    chain of nonzero entries links them (the connected components of its sparsity graph).
+
+    A breadth-first search over the nonzeros, O(n + nnz) (it replaced a repeated dense boolean
+    matrix product, O(n^3) per step and up to n steps, that took minutes for a few thousand DOFs).
+    """
+    n = matrix.shape[0]
+    rows, cols = np.nonzero((matrix != 0.0) | (matrix.T != 0.0))
+    ptr = np.searchsorted(rows, np.arange(n + 1))
+    block = np.full(n, -1, dtype=np.int64)
+    for start in range(n):
+        if block[start] >= 0:
+            continue
+        block[start] = start
+        stack = [start]
+        while stack:
+            i = stack.pop()
+            for j in cols[ptr[i]:ptr[i + 1]]:
+                if block[j] < 0:
+                    block[j] = start
+                    stack.append(j)
+    return block
+
+
 def linear_arguments(system) -> tuple:
     """The linear structure as the ``lin`` tuple of :mod:`~exudyn_gearbox.model.kernel_templates`."""
     d = system.dofs
@@ -50,14 +75,8 @@ def linear_arguments(system) -> tuple:
     else:  # the constant inverse, once; block-diagonal (one block per beam shaft), kept sparse
         inv_mass = np.zeros(0)
         minv = np.linalg.inv(system.mass_matrix)
-        coupled = system.mass_matrix != 0.0  # the inverse of a block-diagonal matrix has its blocks
-        reach = coupled.copy()
-        for _ in range(n):
-            grown = (reach.astype(np.int64) @ coupled.astype(np.int64)) > 0
-            if np.array_equal(grown, reach):
-                break
-            reach = grown
-        mptr, mcol, mval = _csr(np.where(reach, minv, 0.0))
+        block = coupled_blocks(system.mass_matrix)  # the inverse of a block-diagonal matrix has its blocks
+        mptr, mcol, mval = _csr(np.where(block[:, None] == block[None, :], minv, 0.0))
     kptr, kcol, kval = _csr(system.block_stiffness_matrix)
     cptr, ccol, cval = _csr(system.block_damping_matrix)
     return (li, lj, lk, lc, inv_mass, mptr, mcol, mval, np.zeros(n), system.load_vector.copy(),
@@ -204,7 +223,7 @@ def _cracked_pair_stiffness(system, phase, cycle, delta_a, theta, ns, ks):
     from exudyn_gearbox.physics.tooth_crack import teeth_of
 
     o = system.params.options
-    cracked = build_mesh_stiffness_table(system.params.gear, tooth_model=o.tooth_model,
+    cracked = build_mesh_stiffness_table(system.params.gear, system.mesh_table.delta_a_max, tooth_model=o.tooth_model,
                                          tooth_torsion=o.tooth_torsion, crack=crack)
     by_pair = dict(zip(*(list(x) for x in cracked.pairs(phase, delta_a, theta))))
     z = teeth_of(system.params.gear, crack.member)

@@ -43,6 +43,74 @@ def reference_time(system) -> float:
     return float(((target - phase0) % 1.0) / system.mesh_frequency)
 
 
+class NonFiniteForces(GearboxError):
+    """The nonlinear forces are not finite at the state a static solution reached: a state
+    outside the range of a force model (e.g. the |Delta a| of the mesh-stiffness table)."""
+
+
+def nonfinite_forces_text(system, t: float, q: np.ndarray) -> str:
+    """Why the nonlinear forces are not finite at (t [s], q), v = 0, and what to change (for
+    a message): the mesh's Delta a against the range of its table, else the force outputs
+    (:func:`~exudyn_gearbox.model.equations.auxiliary_outputs`) that are not finite."""
+    from exudyn_gearbox.model.equations import auxiliary_outputs
+
+    aux = auxiliary_outputs(system, t, q, np.zeros_like(q))
+    bad = [name for name, value in aux.items() if not np.isfinite(value)]
+    p = system.params
+    load = (f"the load (operating.load_torque = {p.operating.load_torque:.4g} N m, tooth force about "
+            f"{p.operating.load_torque / system.geometry.base_radius_gear:.4g} N)")
+    if "mesh_stiffness" in bad:
+        shafts = ("the beam shafts (shafts.input, shafts.output: segments, material)"
+                  if p.options.shaft_model == "beam" else "the bearing supports (bearings.N.stiffness_*)")
+        return (f"the mesh stiffness is undefined: the gear centres moved by Delta a = "
+                f"{aux.get('delta_a', float('nan')) * 1e3:.4g} mm (the runout's eccentricities come on top), "
+                f"beyond the +-{system.mesh_table.delta_a_max * 1e3:.4g} mm the mesh-stiffness table covers; "
+                f"{load} deflects the shafts and bearings that far: give a smaller load or stiffer shafts and "
+                f"supports ({shafts})")
+    if bad:
+        return (f"the force outputs {', '.join(bad)} are not finite; {load} or the parameters of "
+                "those force terms are outside their models' range")
+    return "the nonlinear forces are not finite at or next to that state"
+
+
+START_OVERSHOOT = 2.0
+"""Largest ratio of the peak to the static deflection of a run that starts from rest: the
+step response of a linear oscillator, undamped (damping makes it less)."""
+
+
+def check_start_range(system, t: float, q0: np.ndarray) -> None:
+    """Refuse a run from rest whose overshoot of the static Delta a would leave the mesh table.
+
+    A run starts at q = 0 and overshoots the static equilibrium ``q0`` (at ``t`` [s]) by up to
+    :data:`START_OVERSHOOT` times; the centre-distance change Delta a of the shafts must stay
+    within the table's range for them, :data:`~exudyn_gearbox.model.system.SHAFT_MOTION_RANGE`
+    (the runout has its own share of the table). Raises :class:`NonFiniteForces`, the error of
+    the NaN mesh stiffness such a run would meet.
+    """
+    from exudyn_gearbox.model.equations import auxiliary_outputs
+    from exudyn_gearbox.model.stability import state_limits
+    from exudyn_gearbox.model.system import SHAFT_MOTION_RANGE
+
+    p = system.params
+    change = (f"the load (operating.load_torque = {p.operating.load_torque:.4g} N m) deflects the shafts and "
+              "supports too far; give a smaller load or stiffer shafts and supports (shafts.*, "
+              "bearings.N.stiffness_*)")
+    delta_a = auxiliary_outputs(system, t, q0, np.zeros_like(q0)).get("delta_a")
+    if delta_a is not None and START_OVERSHOOT * abs(delta_a) > SHAFT_MOTION_RANGE:
+        raise NonFiniteForces(
+            f"the static equilibrium moves the gear centres by Delta a = {delta_a * 1e3:.4g} mm, and a run "
+            f"from rest overshoots that up to {START_OVERSHOOT:g} times, beyond the "
+            f"+-{SHAFT_MOTION_RANGE * 1e3:.4g} mm of shaft motion the mesh-stiffness table covers: {change}")
+    limits = state_limits(system)
+    worst = int(np.argmax(np.abs(q0) / limits))
+    if START_OVERSHOOT * abs(q0[worst]) > limits[worst]:
+        unit = "rad" if system.dofs.is_rotation(system.dof_names[worst]) else "m"
+        raise NonFiniteForces(
+            f"the static equilibrium displaces {system.dof_names[worst]} by {q0[worst]:.4g} {unit}, and a run "
+            f"from rest overshoots that up to {START_OVERSHOOT:g} times, beyond the {limits[worst]:g} {unit} at "
+            f"which a run counts as diverged (outside this model's physics): {change}")
+
+
 def _root(*args, **kwargs):
     from scipy.optimize import root  # imported when solved, not when the disk cache answers
 
@@ -59,7 +127,8 @@ def static_equilibrium(system, t: float | None = None) -> tuple[float, np.ndarra
 
     t = reference_time(system) if t is None else float(t)
     stored = derived_cache.cached("equilibrium", (system.fingerprint, t),
-                                  lambda: {"q0": solve_static_equilibrium(system, t)[1]})
+                                  lambda: {"q0": solve_static_equilibrium(system, t)[1]},
+                                  code=derived_cache.SYSTEM_CODE)
     return t, stored["q0"].copy()
 
 
@@ -140,6 +209,9 @@ def solve_static_equilibrium(system, t: float | None = None) -> tuple[float, np.
     q0 = np.zeros(n)
     q0[free] = x * _SCALE
     res = np.max(np.abs(residual(system, t, q0)))
+    if not np.isfinite(res):
+        raise NonFiniteForces("static equilibrium not found: at the solver's last state "
+                              f"{nonfinite_forces_text(system, t, q0)}")
     scale = max(1.0, float(np.max(np.abs(system.load_vector))), abs(system.params.operating.load_torque))
     if not sol.success and res > 1e-6 * scale:
         message = " ".join(str(sol.message).split())

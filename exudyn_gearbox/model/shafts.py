@@ -31,6 +31,7 @@ import math
 
 import numpy as np
 
+from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.model.components import Component, Dof, ElementBlock, LinearLink, Node
 from exudyn_gearbox.physics.timoshenko import (
     Section,
@@ -77,6 +78,26 @@ def node_positions(geometry, elements_per_span: int) -> tuple[list[float], list[
     for a, b in zip(stations[:-1], stations[1:]):
         nodes += [a + (b - a) * (k + 1) / elements_per_span for k in range(elements_per_span)]
     return stations, nodes
+
+
+MAX_BEAM_ELEMENTS = 100
+"""Most Timoshenko elements of both shafts together [-]. The set-up of a run costs O(n^3) in
+the DOF count n (static equilibrium, eigenvalues of the 2n x 2n linearised system): about 15 s
+for 100 elements (424 DOFs) on this project's 2-core machine, and minutes soon after."""
+
+
+def check_element_count(shafts) -> None:
+    """Refuse beam shafts of more than :data:`MAX_BEAM_ELEMENTS` elements (both together),
+    naming the count; ``shafts`` is the :class:`~exudyn_gearbox.parameters.core.ShaftParams`."""
+    per_span = shafts.elements_per_segment
+    elements = sum(len(node_positions(g, per_span)[1]) - 1 for g in (shafts.input, shafts.output))
+    if elements > MAX_BEAM_ELEMENTS:
+        spans = elements // per_span
+        raise ParameterError(
+            f"shafts.elements_per_segment = {per_span}: gives {elements} Timoshenko elements on {spans} spans "
+            f"of the two shafts ({4 * (elements + 2)} bending DOFs); at most {MAX_BEAM_ELEMENTS} elements, "
+            f"elements_per_segment <= {max(MAX_BEAM_ELEMENTS // spans, 1)} for these shafts: the static "
+            "equilibrium and the eigenvalues cost the cube of the DOF count")
 
 
 def _torsion_path(geometry, shafts, z_a: float, z_b: float) -> tuple[float, float]:

@@ -346,7 +346,7 @@ def _hertz_constants(bearings) -> tuple[float, ...]:
     from exudyn_gearbox import derived_cache
 
     stored = derived_cache.cached("hertz", tuple(bearings), lambda: {
-        "k_re": np.array([hertz_constant(b) for b in bearings], dtype=float)})
+        "k_re": np.array([hertz_constant(b) for b in bearings], dtype=float)}, code=derived_cache.PHYSICS_CODE)
     return tuple(float(k) for k in stored["k_re"])
 
 
@@ -358,6 +358,25 @@ def centres_angle(params, geometry: GearPairGeometry) -> float:
     if params.options.mesh_geometry == "paper":
         return 0.0
     return float(geometry.operating_pressure_angle(0.0))
+
+
+SHAFT_MOTION_RANGE = 1e-4
+"""[m] |Delta a| the mesh-stiffness table covers for the shafts' own motion (bearing and shaft
+deflections), beyond the centre-distance change of the gear errors (:func:`mesh_table_range`)."""
+
+
+def mesh_table_range(params) -> float:
+    """|Delta a| [m] the mesh-stiffness table covers: :data:`SHAFT_MOTION_RANGE` plus
+    g (e1 + e2), the largest centre-distance change of the runouts (eccentricities e = F_r / 2)
+    as the mesh sees it with the feedback gain g. Without runout exactly SHAFT_MOTION_RANGE
+    (the table of the sets without gear errors, bit for bit). Beyond the range the mesh
+    stiffness is NaN, which the static equilibrium names
+    (:func:`~exudyn_gearbox.model.linearization.solve_static_equilibrium`)."""
+    from exudyn_gearbox.physics.gear_errors import resolve_gear_errors
+
+    errors = resolve_gear_errors(params.gear)
+    reach = params.options.effective_feedback_gain * (errors.eccentricity_pinion + errors.eccentricity_gear)
+    return SHAFT_MOTION_RANGE + reach if reach > 0.0 else SHAFT_MOTION_RANGE
 
 
 def _mesh_pitch_blocks(params, errors) -> dict:
@@ -388,7 +407,7 @@ def _mesh_crack_block(params) -> dict:
     check_crack(params.gear, crack, params.options.tooth_model)
     if crack.depth == 0.0:
         return {}
-    table = build_mesh_stiffness_table(params.gear, tooth_model=params.options.tooth_model,
+    table = build_mesh_stiffness_table(params.gear, mesh_table_range(params), tooth_model=params.options.tooth_model,
                                        tooth_torsion=params.options.tooth_torsion, crack=crack)
     return {"crack_table": table.kernel_data(), "crack_teeth": float(teeth_of(params.gear, crack.member)),
             "crack_tooth": float(crack.tooth)}
@@ -409,10 +428,24 @@ def build_system(params: GearboxParameters, components=None) -> GearboxSystem:
     from exudyn_gearbox.physics.gear_errors import resolve_gear_errors
     from exudyn_gearbox.physics.iso6336 import iso6336_stiffness
     from exudyn_gearbox.physics.bearing_defects import check_defect
-    from exudyn_gearbox.physics.validity import check_gear_pair, check_mesh_stiffness
+    from exudyn_gearbox.physics.validity import (
+        angle_unit_warnings,
+        check_gear_pair,
+        check_load,
+        check_mesh_stiffness,
+        check_runout,
+    )
 
+    if params.options.shaft_model == "beam":
+        from exudyn_gearbox.model.shafts import check_element_count
+
+        check_element_count(params.shafts)
     geometry = GearPairGeometry.from_params(params.gear)
     warnings = check_gear_pair(params.gear, geometry)  # refuses before the table is built
+    errors = resolve_gear_errors(params.gear)
+    check_runout(params.gear, errors, params.options.effective_feedback_gain, mesh_table_range(params), geometry)
+    warnings += check_load(params.gear, params.operating.load_torque, input_torque(params, geometry))
+    warnings += angle_unit_warnings(params)
     if params.options.mesh_model == "constant" and (params.gear.backlash is not None
                                                      or params.gear.errors is not None):
         raise ParameterError("gear.mesh_model = \"constant\" has no tooth pairs: it takes neither "
@@ -422,7 +455,7 @@ def build_system(params: GearboxParameters, components=None) -> GearboxSystem:
     for j, bearing in enumerate(params.bearings, start=1):
         if bearing.defect is not None:
             check_defect(bearing, bearing.defect, f"bearings.{j}.defect")
-    table = build_mesh_stiffness_table(params.gear, tooth_model=params.options.tooth_model,
+    table = build_mesh_stiffness_table(params.gear, mesh_table_range(params), tooth_model=params.options.tooth_model,
                                        tooth_torsion=params.options.tooth_torsion)
     k_re = _hertz_constants(params.bearings)
     k_mean = table.nominal_summary()["mean_n_per_m"]
@@ -432,7 +465,6 @@ def build_system(params: GearboxParameters, components=None) -> GearboxSystem:
     mesh_damping = 2.0 * params.gear.mesh_damping_ratio * math.sqrt(
         k_mean * _mesh_equivalent_inertia(params, geometry)
     )
-    errors = resolve_gear_errors(params.gear)
     derived = {
         "geometry": geometry,
         "hertz_constants": k_re,

@@ -21,11 +21,12 @@ This package imports nothing from ``physics``, ``model`` or ``backends``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from functools import cached_property
 
 from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.parameters.options import ModelOptions
+from exudyn_gearbox.parameters.output_table import OutputSettings
 
 #: Field metadata of an angle: stored in radians, written in degrees under ``<name>_deg``.
 ANGLE = {"angle": True}
@@ -60,6 +61,40 @@ def _check_int_at_least(obj: object, name: str, minimum: int) -> None:
     value = getattr(obj, name)
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         raise ParameterError(f"{_prefix(obj)}{name} = {value!r}: must be an integer >= {minimum}")
+
+
+#: Upper limits of the geometric angles [deg] (also used to spot radians typed as degrees:
+#: :func:`~exudyn_gearbox.physics.validity.angle_unit_warnings`).
+PRESSURE_ANGLE_MAX_DEG = 45.0
+CONTACT_ANGLE_MAX_DEG = 45.0
+CRACK_ANGLE_MAX_DEG = 90.0
+
+#: Largest |value| of a phase or position angle [deg]: whole turns beyond it add nothing, and
+#: a huge value loses the angle itself to rounding (1e300 deg keeps no digit below one turn).
+PHASE_LIMIT_DEG = 360.0
+
+
+def _check_angle(obj: object, name: str, low_deg: float, high_deg: float, *, low_open: bool = False,
+                 high_open: bool = False, what: str = "") -> None:
+    """Refuse an angle field (stored in radians) outside its range [low_deg, high_deg] (open
+    ends as flagged), naming the key the user typed (``<name>_deg``) and the value in degrees."""
+    value = getattr(obj, name)
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if ok:
+        low, high = math.radians(low_deg), math.radians(high_deg)
+        ok = (low < value if low_open else low <= value) and (value < high if high_open else value <= high)
+    if not ok:
+        shown = f"{math.degrees(value):.6g}" if isinstance(value, (int, float)) else repr(value)
+        raise ParameterError(f"{_prefix(obj)}{name}_deg = {shown}: must be a finite number in "
+                             f"{'(' if low_open else '['}{low_deg:g}, {high_deg:g}{')' if high_open else ']'}"
+                             f" deg{what}")
+
+
+def _check_phase(obj: object, *names: str) -> None:
+    """Refuse phase or position angles outside +-:data:`PHASE_LIMIT_DEG`."""
+    for name in names:
+        _check_angle(obj, name, -PHASE_LIMIT_DEG, PHASE_LIMIT_DEG,
+                     what=" (an angle of position or phase: add or remove whole turns)")
 
 
 def _prefix(obj: object) -> str:
@@ -111,7 +146,7 @@ class GearErrors:
                 _check_non_negative(self, name)
         for name in ("runout_phase_pinion", "runout_phase_gear"):
             if getattr(self, name) is not None:
-                _check_finite(self, name)
+                _check_phase(self, name)
         for name in ("pitch_deviations_pinion", "pitch_deviations_gear"):
             value = getattr(self, name)
             if value is None:
@@ -185,10 +220,14 @@ class ToothCrack:
                                  f"{', '.join(repr(x) for x in CRACK_MEMBERS)}")
         _check_int_at_least(self, "tooth", 0)
         _check_non_negative(self, "depth")
-        _check_finite(self, "angle")
-        if not 0.0 < self.angle <= 0.5 * math.pi:
-            raise ParameterError(f"{_prefix(self)}angle_deg = {math.degrees(self.angle):.6g}: must be "
-                                 "in (0, 90] deg (crack angle to the tooth centre line)")
+        _check_angle(self, "angle", 0.0, CRACK_ANGLE_MAX_DEG, low_open=True,
+                     what=" (crack angle to the tooth centre line)")
+
+
+#: Largest normal backlash, as a fraction of the base pitch [-]: the teeth, whose thickness
+#: along the line of action is about p_b / 2 each, are then thinned by up to 10 %, while the
+#: mesh stiffness is computed for full standard teeth (a project choice).
+MAX_BACKLASH_BASE_PITCHES = 0.1
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -233,7 +272,8 @@ class GearParams:
     mesh_damping_ratio : float
         Damping ratio of the mesh [-]; c_t = 2 zeta sqrt(k_mean m_eq) (not given by the paper).
     backlash : float or None
-        Normal backlash j_bn along the line of action [m], > 0. None (absent): no back-flank
+        Normal backlash j_bn along the line of action [m], in (0, :data:`MAX_BACKLASH_BASE_PITCHES`
+        p_b]. None (absent): no back-flank
         contact. Given, the teeth separate and meet the back flanks when the mesh deflection
         reaches -j_bn (Kahraman & Singh 1990); ``docs/model.md``, "Tooth separation".
     errors : GearErrors or None
@@ -282,15 +322,12 @@ class GearParams:
             "mass_gear", "inertia_pinion", "inertia_gear",
         )
         _check_non_negative(self, "te_mean", "te_amplitude", "mesh_damping_ratio")
-        _check_finite(self, "te_phase", "mesh_phase")
+        _check_finite(self, "mesh_phase")
+        _check_phase(self, "te_phase")
         for name in ("diametral_inertia_pinion", "diametral_inertia_gear", "constant_mesh_stiffness"):
             if getattr(self, name) is not None:
                 _check_positive(self, name)
-        if not 0.0 < self.pressure_angle < math.radians(45.0):
-            raise ParameterError(
-                f"gear.pressure_angle = {math.degrees(self.pressure_angle):.6g} deg: "
-                "must be in (0, 45) deg"
-            )
+        _check_angle(self, "pressure_angle", 0.0, PRESSURE_ANGLE_MAX_DEG, low_open=True, high_open=True)
         if not 0.0 < self.poisson_ratio < 0.5:
             raise ParameterError(
                 f"gear.poisson_ratio = {self.poisson_ratio!r}: must be in (0, 0.5)"
@@ -302,6 +339,15 @@ class GearParams:
                     and self.backlash > 0):
                 raise ParameterError(f"gear.backlash = {self.backlash!r}: must be a finite number "
                                      "> 0 [m] (leave it out for no back-flank contact)")
+            base_pitch = math.pi * self.module * math.cos(self.pressure_angle)
+            limit = MAX_BACKLASH_BASE_PITCHES * base_pitch
+            if self.backlash > limit:
+                raise ParameterError(
+                    f"gear.backlash = {self.backlash!r} m: must be <= {limit:.4g} m, "
+                    f"{MAX_BACKLASH_BASE_PITCHES:g} of the base pitch p_b = pi m cos(alpha) = "
+                    f"{base_pitch * 1e3:.4g} mm: a normal backlash j_bn thins the teeth by j_bn / p_b of "
+                    "their thickness along the line of action, and the mesh stiffness is that of full "
+                    "standard teeth (millimetres given as metres?)")
         if self.errors is not None:
             if not isinstance(self.errors, GearErrors):
                 raise ParameterError(f"gear.errors = {self.errors!r}: must be a table")
@@ -370,7 +416,7 @@ class BearingDefect:
         if self.profile not in DEFECT_PROFILES:
             raise ParameterError(f"{_prefix(self)}profile = {self.profile!r}: must be one of "
                                  f"{', '.join(repr(x) for x in DEFECT_PROFILES)}")
-        _check_finite(self, "angle")
+        _check_phase(self, "angle")
         _check_non_negative(self, "width", "depth")
         _check_int_at_least(self, "ball", 0)
 
@@ -477,11 +523,8 @@ class BearingParams:
             self, "radial_clearance", "damping_inner_x", "damping_inner_y", "damping_outer_x",
             "damping_outer_y", "damping_resonator",
         )
-        _check_finite(self, "cage_phase")
-        if not 0.0 <= self.contact_angle < math.radians(45.0):
-            raise ParameterError(
-                f"{_prefix(self)}contact_angle = {self.contact_angle!r} rad: must be in [0, 45) deg"
-            )
+        _check_phase(self, "cage_phase")
+        _check_angle(self, "contact_angle", 0.0, CONTACT_ANGLE_MAX_DEG, high_open=True)
         if self.ball_diameter >= self.pitch_diameter:
             raise ParameterError(
                 f"{_prefix(self)}ball_diameter = {self.ball_diameter!r} m: must be smaller than "
@@ -520,6 +563,13 @@ class BearingParams:
         return 0.5 * self.radial_clearance
 
 
+#: Largest outer diameter / wall thickness D/t of a hollow shaft segment [-]. Steel tubes up to
+#: D/t = 60 reach their material strength before local (shell) buckling, so that beam theory
+#: describes them; thinner walls buckle and ovalise first (the D/t limit of API RP 2A-WSD's
+#: local-buckling clause, quoted from memory; a project choice as the bound of the model).
+MAX_DIAMETER_TO_WALL = 60.0
+
+
 @dataclass(frozen=True, kw_only=True)
 class ShaftSegment:
     """One cylindrical segment of a beam shaft (``[[shafts.input.segments]]`` entries).
@@ -531,7 +581,8 @@ class ShaftSegment:
     outer_diameter : float
         [m], > 0.
     inner_diameter : float
-        Bore [m], 0 <= inner < outer (default 0: solid).
+        Bore [m], 0 <= inner < outer (default 0: solid); a tube's outer_diameter / wall
+        thickness at most :data:`MAX_DIAMETER_TO_WALL`.
     """
 
     length: float
@@ -545,6 +596,15 @@ class ShaftSegment:
         if self.inner_diameter >= self.outer_diameter:
             raise ParameterError(f"{_prefix(self)}inner_diameter = {self.inner_diameter!r} m: must be "
                                  f"smaller than outer_diameter = {self.outer_diameter!r} m")
+        wall = 0.5 * (self.outer_diameter - self.inner_diameter)
+        if self.inner_diameter > 0.0 and self.outer_diameter / wall > MAX_DIAMETER_TO_WALL:
+            largest = self.outer_diameter * (1.0 - 2.0 / MAX_DIAMETER_TO_WALL)
+            raise ParameterError(
+                f"{_prefix(self)}inner_diameter = {self.inner_diameter!r} m: leaves a wall of "
+                f"{wall * 1e3:.4g} mm, outer_diameter / wall = {self.outer_diameter / wall:.4g}; a beam "
+                f"shaft needs at most {MAX_DIAMETER_TO_WALL:g} (inner_diameter <= {largest:.6g} m): a "
+                "thinner tube buckles locally and ovalises before it bends as a beam, which the "
+                "Timoshenko element does not model")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -765,6 +825,11 @@ class OperatingPoint:
             _check_finite(self, "input_torque")
 
 
+#: Relative tolerance on t_end / dt being a whole number [-]: far above the rounding of the
+#: quotient (about 1e-16 n) and far below the smallest real mismatch of one step in 5e7 (2e-8).
+STEP_COUNT_TOLERANCE = 1e-9
+
+
 @dataclass(frozen=True, kw_only=True)
 class SolverSettings:
     """How to integrate the equations of motion.
@@ -779,7 +844,8 @@ class SolverSettings:
     dt : float
         Fixed step, or the output step of adaptive solvers [s].
     t_end : float
-        End time [s].
+        End time [s], a whole number of steps dt (to a relative :data:`STEP_COUNT_TOLERANCE`),
+        so that the run ends where its metadata says.
     (``coupling`` and ``feedback_gain`` are model options: :class:`ModelOptions`.)
     backend_options : dict
         Backend name -> its own options, from the ``[solver.numpy]`` and ``[solver.exudyn]``
@@ -814,6 +880,13 @@ class SolverSettings:
             raise ParameterError(
                 f"solver.t_end / solver.dt = {self.t_end / self.dt:.3g} steps: at most 5e7"
             )
+        steps = self.t_end / self.dt
+        if abs(steps - round(steps)) > STEP_COUNT_TOLERANCE * steps:
+            below, above = math.floor(steps) * self.dt, math.ceil(steps) * self.dt
+            raise ParameterError(
+                f"solver.t_end = {self.t_end!r} s is not a whole number of steps of solver.dt = "
+                f"{self.dt!r} s ({steps:.12g} steps; a run would end at {round(steps) * self.dt:.12g} s): "
+                f"give t_end = {below:.12g} or {above:.12g} s (--t-end), or a dt that divides it (--dt)")
 
 
 def nominal_contact_ratio(gear: GearParams) -> float:
@@ -848,6 +921,8 @@ class GearboxParameters:
         See the respective classes.
     options : ModelOptions
         The modelling switches (their TOML keys stay in the tables above).
+    outputs : OutputSettings
+        The ``[outputs]`` table: channels and sample rate a run writes (default: all, every step).
     bearings : tuple of BearingParams
         Bearings ``[bearings.1]``, ``[bearings.2]``, ... in label order; the paper's topology
         (:func:`~exudyn_gearbox.model.gearbox.paper_components`) needs four: 1 and 2 carry the
@@ -858,7 +933,11 @@ class GearboxParameters:
         The shipped set this one was built over (``"default"`` or ``"printed"``).
     toml : dict or None
         The nested TOML dict this set was built from (angles in degrees), kept by the loader;
-        the override machinery reuses its degree values where they give the radians exactly.
+        a result file's parameter document when the set was read from one.
+    overrides : dict
+        Dotted path -> value of every override applied to the set since it was loaded
+        (:func:`~exudyn_gearbox.simulation.with_overrides`, ``--set``, the CLI's flags by the
+        path they set), in order; recorded beside the parameters in a result's metadata.
     paper_case : bool
         The set is the paper's gearbox (top-level ``paper_case = true`` in the shipped
         ``default`` and ``printed`` sets; not inherited by a set or file built over them, and
@@ -876,6 +955,8 @@ class GearboxParameters:
     sources: dict = field(default_factory=dict, compare=False)
     base: str = field(default="default", compare=False)
     toml: dict | None = field(default=None, repr=False, compare=False)
+    outputs: OutputSettings = field(default_factory=OutputSettings)
+    overrides: dict = field(default_factory=dict, repr=False, compare=False)
     paper_case: bool = field(default=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -923,20 +1004,8 @@ class GearboxParameters:
         return replace(self, operating=replace(self.operating, input_speed=input_speed))
 
     def to_dict(self) -> dict:
-        """Plain nested dict of all values (SI), for metadata and JSON."""
-        def plain(value: object) -> object:
-            if hasattr(value, "__dataclass_fields__"):
-                return as_dict(value)
-            return list(value) if isinstance(value, tuple) else value
+        """The set as a parameter file's nested dict (angles in degrees, every model option):
+        :func:`~exudyn_gearbox.parameters.document.parameters_document`."""
+        from exudyn_gearbox.parameters.document import parameters_document
 
-        def as_dict(obj: object) -> dict:
-            return {f.name: plain(getattr(obj, f.name)) for f in fields(obj) if not f.name.startswith("_")}
-
-        return {
-            "name": self.name,
-            "gear": as_dict(self.gear),
-            "bearings": [as_dict(b) for b in self.bearings],
-            "shafts": as_dict(self.shafts),
-            "operating": as_dict(self.operating),
-            "solver": as_dict(self.solver),
-        }
+        return parameters_document(self)

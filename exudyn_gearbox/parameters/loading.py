@@ -7,7 +7,9 @@ under the field name with a ``_deg`` suffix (``pressure_angle_deg = 20``). Each 
 a ``source`` sub-table, mapping field names to a citation or the reasoning behind the value.
 
 A user's file is merged over a base set: ``default`` unless the file says ``base = "printed"``.
-So a file may override only a few values.
+So a file may override only a few values. An optional ``[outputs]`` table (``channels``,
+``sample_rate``) says what a run writes. A result file (``.npz``, ``.csv``) gives the complete
+parameter set it was run with (:mod:`exudyn_gearbox.parameters.document`).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import dataclasses
 import difflib
 import functools
 import math
+import os
 import tomllib
 import typing
 from importlib import resources
@@ -32,6 +35,7 @@ from exudyn_gearbox.parameters.core import (
     ShaftParams,
     SolverSettings,
 )
+from exudyn_gearbox.parameters.output_table import OutputSettings
 
 SHIPPED_SETS: tuple[str, ...] = ("default", "printed", "flexible")
 _SECTIONS: dict[str, type] = {
@@ -39,6 +43,7 @@ _SECTIONS: dict[str, type] = {
     "shafts": ShaftParams,
     "operating": OperatingPoint,
     "solver": SolverSettings,
+    "outputs": OutputSettings,
 }
 def bearing_labels(n: int) -> tuple[str, ...]:
     """Labels of the bearing tables of a set with ``n`` bearings: ``"1"`` ... ``"n"``."""
@@ -53,7 +58,7 @@ def _labels_of(bearings_raw: dict, origin: str) -> tuple[str, ...]:
             raise ParameterError(f"{origin}: unknown bearing {key!r}: bearings are labelled 1, 2, ... "
                                  f"consecutively (this set has {len(bearings_raw)} bearing tables)")
     return labels
-_TOP_LEVEL_KEYS = ("name", "base", "description", "paper_case", "gear", "shafts", "operating", "solver", "bearings")
+_TOP_LEVEL_KEYS = ("name", "base", "description", "paper_case", *_SECTIONS, "bearings")
 
 
 def _read_toml_text(text: str, origin: str) -> dict:
@@ -82,8 +87,12 @@ def _suggest(key: str, valid: typing.Iterable[str]) -> str:
     return f" (did you mean {match[0]!r}?)" if match else ""
 
 
+@functools.cache
 def _field_types(cls: type) -> dict[str, object]:
-    """Value fields of a dataclass (not bookkeeping ``_`` fields, not sub-table fields)."""
+    """Value fields of a dataclass (not bookkeeping ``_`` fields, not sub-table fields).
+
+    Cached per class (read it, do not modify it): ``typing.get_type_hints`` evaluates every
+    annotation and was about 70 % of an override's cost, i.e. of validating a sweep's cases."""
     hints = typing.get_type_hints(cls)
     return {f.name: hints[f.name] for f in dataclasses.fields(cls)
             if not f.name.startswith("_") and not f.metadata.get("subtables")}
@@ -314,10 +323,12 @@ def _model_options(switches: dict, labels: tuple[str, ...]) -> ModelOptions:
 
 
 def load_parameters(spec: str | Path = "default") -> GearboxParameters:
-    """Load a shipped set by name (``"default"``, ``"printed"``) or a user's TOML file.
+    """Load a shipped set by name (``"default"``, ``"printed"``), a user's TOML file or the
+    parameters of a result file (``.npz``, ``.csv`` written by ``simulate --out``).
 
     A user's file is merged over ``default`` (or over the set named by its ``base`` key), so it
-    may set only some values; an empty file is the base set (its ``overridden`` is empty).
+    may set only some values; an empty file is the base set (its ``overridden`` is empty). A
+    result file's ``metadata["parameters"]`` is complete and is read as it is.
     Raises :class:`ParameterError` with a one-line message for a missing file, a directory, a
     syntax error (with its line), an unknown key (with the nearest valid one), an angle under
     its radian key, a wrong type or a value out of range.
@@ -325,15 +336,17 @@ def load_parameters(spec: str | Path = "default") -> GearboxParameters:
     spec_str = str(spec)
     if spec_str in SHIPPED_SETS:
         return parameters_from_dict(_shipped_raw(spec_str), spec_str, base=spec_str)
-    path = Path(spec_str)
-    if path.is_dir():
-        raise ParameterError(f"parameter file {spec_str!r} is a directory, not a TOML file")
-    if not path.suffix == ".toml" and not path.exists():
+    from exudyn_gearbox.files import check_input_file
+    from exudyn_gearbox.parameters.document import RESULT_SUFFIXES, parameters_from_result
+
+    if Path(spec_str).suffix not in (".toml", *RESULT_SUFFIXES) and not os.path.lexists(spec_str):
         raise ParameterError(
-            f"--params {spec_str!r}: neither a shipped set ({', '.join(SHIPPED_SETS)}) nor a .toml file"
+            f"--params {spec_str!r}: neither a shipped set ({', '.join(SHIPPED_SETS)}), a .toml file "
+            f"nor a result file ({', '.join(RESULT_SUFFIXES)})"
         )
-    if not path.is_file():
-        raise ParameterError(f"parameter file {spec_str!r} not found")
+    path = check_input_file(spec_str, "parameter file", ParameterError, "a TOML file")  # a folder, a FIFO: said so
+    if path.suffix in RESULT_SUFFIXES:  # the complete set a result was run with
+        return parameters_from_result(path)
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
@@ -381,59 +394,13 @@ def _schema(n_bearings: int) -> dict:
     return {**_SECTIONS, "bearings": {key: BearingParams for key in bearing_labels(n_bearings)}}
 
 
-def _section_toml(obj: object, old: object) -> dict:
-    """TOML table of one dataclass; angles in degrees (reusing ``old``'s exact degree values)."""
-    old = old if isinstance(old, dict) else {}
-    angles = _angle_fields(type(obj))
-    out: dict[str, object] = {}
-    for f in dataclasses.fields(obj):
-        if f.name.startswith("_"):
-            continue
-        value = getattr(obj, f.name)
-        if value is None:  # optional value absent (None computes it)
-            continue
-        if f.metadata.get("subtables"):
-            out.update({name: dict(table) for name, table in value.items()})
-        elif f.name in angles:
-            key = f"{f.name}_deg"
-            given = old.get(key)
-            exact = (isinstance(given, (int, float)) and not isinstance(given, bool)
-                     and math.radians(float(given)) == value)
-            out[key] = given if exact else math.degrees(value)
-        elif dataclasses.is_dataclass(value):
-            out[f.name] = _section_toml(value, old.get(f.name))
-        elif isinstance(value, tuple):
-            old_list = old.get(f.name) if isinstance(old.get(f.name), list) else []
-            out[f.name] = [
-                _section_toml(v, old_list[i] if i < len(old_list) else None)
-                if dataclasses.is_dataclass(v) else v
-                for i, v in enumerate(value)
-            ]
-        else:
-            out[f.name] = value
-    return out
-
-
 def to_toml_dict(params: GearboxParameters) -> dict:
-    """The nested TOML-layout dict of ``params`` (no ``source`` tables), angles in degrees.
+    """The parameter document of ``params``, the nested TOML-layout dict that
+    :func:`parameters_from_dict` reads back into an equal set
+    (:func:`~exudyn_gearbox.parameters.document.parameters_document`)."""
+    from exudyn_gearbox.parameters.document import parameters_document
 
-    ``parameters_from_dict(to_toml_dict(p), ...)`` equals ``p``: a degree value is taken from
-    the dict ``p`` was loaded from where it gives the stored radians exactly, else computed.
-    """
-    old = params.toml or {}
-    raw: dict[str, object] = {"name": params.name}
-    for section in _SECTIONS:
-        raw[section] = _section_toml(getattr(params, section), old.get(section))
-    old_bearings = old.get("bearings") if isinstance(old.get("bearings"), dict) else {}
-    raw["bearings"] = {key: _section_toml(b, old_bearings.get(key))
-                       for key, b in zip(bearing_labels(len(params.bearings)), params.bearings)}
-    for table, entries in params.options.table_entries().items():
-        if table == "bearings":
-            for key, values in entries.items():
-                raw["bearings"][key].update(values)
-        else:
-            raw[table].update(entries)
-    return raw
+    return parameters_document(params)
 
 
 def _flat_values(obj: object, prefix: str) -> dict[str, object]:
@@ -608,18 +575,21 @@ def override_parameters(params: GearboxParameters, overrides: typing.Mapping[str
     (bearings by their label 1-4), list elements by a 0-based index, angles only under their
     ``_deg`` key (``"gear.pressure_angle_deg"``). Values are as in TOML (an int is fine for a
     float). A bad path or value raises a one-line :class:`ParameterError` naming the path and,
-    for an unknown path, the nearest valid one. Name, base and sources are kept.
+    for an unknown path, the nearest valid one. Name, base and sources are kept, ``paper_case``
+    is lost, and ``overrides`` of the copy records these overrides after those of ``params``.
     """
     if not overrides:
         return params
     schema = _schema(len(params.bearings))
     raw = to_toml_dict(params)
+    raw["paper_case"] = False
     for path, value in overrides.items():
         _check_path(path, schema)
         set_path(raw, path, copy.deepcopy(value))
     new = parameters_from_dict(raw, params.name, base=params.base)
     _refuse_inner_supports(new, list(overrides), "override")
-    return dataclasses.replace(new, sources=params.sources)
+    return dataclasses.replace(new, sources=params.sources,
+                               overrides={**params.overrides, **copy.deepcopy(dict(overrides))})
 
 
 def parse_assignment(text: str) -> tuple[str, object]:

@@ -146,10 +146,8 @@ class ModelOptions:
         "bearings": {"1": {...}, ...}}``."""
         out = {table: {key: getattr(self, OPTION_NAMES.get(key, key)) for key in keys}
                for table, keys in SWITCH_KEYS.items() if table != "bearings"}
-        out["bearings"] = {str(j): {"resonator_direction": d}
+        out["bearings"] = {str(j): {"resonator_direction": d, "model": self.bearing_model(j - 1)}
                            for j, d in enumerate(self.resonator_directions, start=1)}
-        for j, model in enumerate(self.bearing_models, start=1):
-            out["bearings"][str(j)]["model"] = model
         return out
 
 

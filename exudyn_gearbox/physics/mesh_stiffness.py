@@ -879,7 +879,8 @@ def build_mesh_stiffness_table(gear: GearParams, delta_a_max: float = 1e-4,
         return arrays
 
     key = (gear, float(delta_a_max), int(n_grid), float(margin), str(tooth_model), bool(tooth_torsion))
-    stored = derived_cache.cached("mesh-table", key if crack is None else key + (crack,), compute)
+    stored = derived_cache.cached("mesh-table", key if crack is None else key + (crack,), compute,
+                                   code=derived_cache.PHYSICS_CODE)
     arrays = {name: stored[name] for name in _TABLE_ARRAYS}
     for arr in arrays.values():
         arr.setflags(write=False)

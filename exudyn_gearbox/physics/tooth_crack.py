@@ -52,7 +52,7 @@ import numpy as np
 
 from exudyn_gearbox.errors import ParameterError
 
-__all__ = ["check_crack", "crack_tip_height", "cracked_side_height", "max_crack_depth", "reduced_section_factors",
+__all__ = ["check_crack", "crack_tip_height", "cracked_side_height", "max_crack_depth", "reduced_section_factors", "root_point_radius",
            "root_half_thickness", "teeth_of"]
 
 
@@ -130,8 +130,10 @@ def crack_tip_height(gear, crack, tooth_model: str) -> float:
 def check_crack(gear, crack, tooth_model: str, label: str = "gear.crack") -> None:
     """Refuse a crack the model cannot represent (one-line :class:`ParameterError`).
 
-    The tooth index must be below the member's tooth count, and the crack tip must not pass
-    the tooth centre line (depth <= :func:`max_crack_depth`).
+    The tooth index must be below the member's tooth count, the crack tip must not pass
+    the tooth centre line (depth <= :func:`max_crack_depth`), and its radial reach q cos(nu)
+    must stay within the rim, short of the bore (:func:`root_point_radius` - bore radius): at a
+    small angle a long crack would otherwise run through the gear body.
     """
     z = teeth_of(gear, crack.member)
     if crack.tooth >= z:
@@ -144,3 +146,22 @@ def check_crack(gear, crack, tooth_model: str, label: str = "gear.crack") -> Non
             f"angle_deg = {math.degrees(crack.angle):.6g} (crack tip on the tooth centre line, "
             f"h_0 / sin(nu), h_0 = {root_half_thickness(gear, crack.member, tooth_model):.6g} m; "
             "deeper cracks are not modelled)")
+    rim = root_point_radius(gear, crack.member, tooth_model) - getattr(gear, f"bore_radius_{crack.member}")
+    if crack.depth * math.cos(crack.angle) >= rim:
+        raise ParameterError(
+            f"{label}.depth = {crack.depth!r} m at angle_deg = {math.degrees(crack.angle):.6g}: the crack "
+            f"reaches q cos(nu) = {crack.depth * math.cos(crack.angle) * 1e3:.4g} mm towards the centre, "
+            f"through the {crack.member}'s rim ({rim * 1e3:.4g} mm from the root point to the bore): the "
+            f"gear body would be cut; must be < {rim / math.cos(crack.angle):.6g} m at this angle")
+
+
+def root_point_radius(gear, member: str, tooth_model: str) -> float:
+    """Radius of the root point where the crack starts [m]: the base circle for ``"base"``, the
+    root circle for ``"root"`` (:mod:`exudyn_gearbox.physics.mesh_stiffness`'s cantilevers)."""
+    from exudyn_gearbox.physics.gear_geometry import GearPairGeometry
+
+    geom = GearPairGeometry.from_params(gear)
+    pick = GearPairGeometry._pick
+    if tooth_model == "base":
+        return pick(member, geom.base_radius_pinion, geom.base_radius_gear)
+    return pick(member, geom.root_radius_pinion, geom.root_radius_gear)

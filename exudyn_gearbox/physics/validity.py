@@ -83,13 +83,19 @@ from exudyn_gearbox.parameters.core import GearParams
 from exudyn_gearbox.physics.gear_geometry import GearPairGeometry, involute, root_half_angle
 
 __all__ = [
+    "CONTACT_STRESS_LIMIT",
+    "CONTACT_STRESS_WARNING",
     "ISO54_MAX_MODULE",
     "MIN_TIP_THICKNESS_MODULES",
     "SAINSOT_HF_RANGE",
     "SAINSOT_THETA_F_RANGE",
     "STIFFNESS_RATIO_LIMIT",
+    "angle_unit_warnings",
     "check_gear_pair",
+    "check_load",
     "check_mesh_stiffness",
+    "check_runout",
+    "nominal_contact_stress",
     "pair_limits",
     "undercut_min_teeth",
 ]
@@ -331,3 +337,178 @@ def check_mesh_stiffness(mean_stiffness: float, iso_value: float) -> list[str]:
     return [f"mesh stiffness: potential-energy mean {mean:.4g} N/m is {ratio:.3g} x the "
             f"ISO 6336-1 c_gamma_alpha b = {iso:.4g} N/m (more than a factor "
             f"{STIFFNESS_RATIO_LIMIT:g} apart): check the module, the bores and the tooth model"]
+
+
+def _runout_text(errors) -> str:
+    """``runout_pinion 0.3 mm + runout_gear 0 mm`` with where a value came from, if a grade."""
+    parts = []
+    for member in _MEMBERS:
+        value = 2.0 * getattr(errors, f"eccentricity_{member}")
+        source = errors.source.get(f"runout_{member}", "none")
+        origin = f" ({source})" if source not in ("explicit", "none") else ""
+        parts.append(f"runout_{member} {value * 1e3:.4g} mm{origin}")
+    return " + ".join(parts)
+
+
+def check_runout(gear: GearParams, errors, feedback_gain: float, table_range: float,
+                 geometry: GearPairGeometry | None = None) -> None:
+    """Refuse runouts that move the centre distance further than the teeth can take.
+
+    The eccentricities e1, e2 (half the runouts, :class:`~exudyn_gearbox.physics.gear_errors.
+    ResolvedErrors`) change the centre distance the mesh sees by up to g (e1 + e2), g being the
+    feedback gain of the mesh geometry (``docs/model.md``, "Gear errors"). Refused
+    (:class:`~exudyn_gearbox.errors.ParameterError`), in this order:
+
+    * g (e1 + e2) >= c = (h_f* - h_a*) m, the tip clearance: the tips of one gear would reach
+      the roots of the other (root contact, not modelled);
+    * with a backlash j_bn, 2 sin(alpha) g (e1 + e2) >= j_bn: the backlash (which changes by
+      2 sin(alpha) Delta a) closes and the teeth would jam in double-flank contact;
+    * ``table_range``, the |Delta a| the mesh-stiffness table must cover (the runout plus the
+      shafts' own motion), not below half the distance a - r_b1 - r_b2 at which the line of
+      action vanishes (the limit of the table's contact geometry).
+
+    Parameters
+    ----------
+    gear : GearParams
+    errors : ResolvedErrors
+        ``resolve_gear_errors(gear)``.
+    feedback_gain : float
+        g [-] (``ModelOptions.effective_feedback_gain``).
+    table_range : float
+        Largest |Delta a| the mesh-stiffness table will cover [m].
+    geometry : GearPairGeometry, optional
+        Default ``GearPairGeometry.from_params(gear)``.
+    """
+    reach = feedback_gain * (errors.eccentricity_pinion + errors.eccentricity_gear)
+    if reach <= 0.0:
+        return
+    geom = GearPairGeometry.from_params(gear) if geometry is None else geometry
+    what = (f"gear.errors: {_runout_text(errors)} move the centre distance by up to "
+            f"g (e1 + e2) = {reach * 1e3:.4g} mm (e = runout / 2, feedback gain g = {feedback_gain:g})")
+    change = "make gear.errors.runout_pinion + runout_gear (or iso1328_grade) smaller"
+    clearance = (gear.dedendum_coefficient - gear.addendum_coefficient) * gear.module
+    if reach >= clearance:
+        raise ParameterError(
+            f"{what}, beyond the tip clearance c = (dedendum - addendum coefficient) m = "
+            f"{clearance * 1e3:.4g} mm: the tips would run into the roots of the mating gear; {change}, "
+            f"below {2.0 * clearance / feedback_gain * 1e3:.4g} mm together")
+    if gear.backlash is not None and 2.0 * math.sin(gear.pressure_angle) * reach >= gear.backlash:
+        limit = gear.backlash / math.sin(gear.pressure_angle) / feedback_gain
+        raise ParameterError(
+            f"{what}, which closes the backlash gear.backlash = {gear.backlash * 1e3:.4g} mm "
+            f"(it changes by 2 sin(alpha) Delta a = {2.0 * math.sin(gear.pressure_angle) * reach * 1e3:.4g} mm): "
+            f"the teeth would jam on both flanks, which the mesh model does not represent; {change}, "
+            f"below {limit * 1e3:.4g} mm together, or give a larger gear.backlash")
+    geometric = 0.5 * (geom.center_distance - geom.base_radius_pinion - geom.base_radius_gear)
+    if not table_range < geometric:
+        raise ParameterError(
+            f"{what}: the mesh-stiffness table would have to cover |Delta a| <= {table_range * 1e3:.4g} mm, "
+            f"beyond the {geometric * 1e3:.4g} mm that the contact geometry of this pair supports "
+            f"(half of a - r_b1 - r_b2); {change}")
+
+
+#: Nominal contact stress above which a warning is returned [Pa]: the contact (pitting) fatigue
+#: limit sigma_H,lim of the best case-hardened gear steel, 1650 MPa (ISO 6336-5, quality ME;
+#: quoted from memory).
+CONTACT_STRESS_WARNING = 1.65e9
+#: Nominal contact stress above which a load is refused [Pa]: the static contact strength of
+#: that steel, sigma_H,lim Z_NT with the life factor Z_NT = 1.6 of static load (ISO 6336-2,
+#: N_L <= 1e5; quoted from memory): the flanks deform plastically, the model is elastic.
+CONTACT_STRESS_LIMIT = 1.6 * CONTACT_STRESS_WARNING
+
+
+def nominal_contact_stress(gear: GearParams, tangential_force: float) -> float:
+    """Nominal contact stress of the spur pair at the pitch point, ISO 6336-2 [Pa].
+
+    sigma_H0 = Z_H Z_E Z_eps sqrt(F_t (u + 1) / (d1 b u)), with Z_H = sqrt(2 / (cos^2(alpha)
+    tan(alpha))) (no helix, no profile shift), Z_E = sqrt(E / (2 pi (1 - nu^2))) (both gears of
+    one material), Z_eps = sqrt((4 - eps_alpha) / 3) and u = z2 / z1.
+
+    Parameters
+    ----------
+    gear : GearParams
+    tangential_force : float
+        F_t at the reference circles [N] (2 T / d of either gear).
+    """
+    alpha = gear.pressure_angle
+    z_h = math.sqrt(2.0 / (math.cos(alpha) ** 2 * math.tan(alpha)))
+    z_e = math.sqrt(gear.young_modulus / (2.0 * math.pi * (1.0 - gear.poisson_ratio ** 2)))
+    eps = GearPairGeometry.from_params(gear).contact_ratio()
+    z_eps = math.sqrt(max(4.0 - eps, 0.0) / 3.0)
+    u = gear.teeth_gear / gear.teeth_pinion
+    d1 = gear.module * gear.teeth_pinion
+    return z_h * z_e * z_eps * math.sqrt(abs(tangential_force) * (u + 1.0) / (d1 * gear.face_width * u))
+
+
+def check_load(gear: GearParams, load_torque: float, input_torque: float) -> list[str]:
+    """Refuse a load that crushes the teeth; warn for one above their fatigue limit.
+
+    The tangential force F_t = max(2 |T_out| / d2, 2 |T_in| / d1) gives the nominal contact
+    stress of :func:`nominal_contact_stress`; refused above :data:`CONTACT_STRESS_LIMIT`
+    (one line naming the torque and the largest one allowed), a warning above
+    :data:`CONTACT_STRESS_WARNING`. Bearings and shafts carry the same force and deflect
+    accordingly; this check is the one with a known bound.
+
+    Parameters
+    ----------
+    gear : GearParams
+    load_torque, input_torque : float
+        T_out on the gear and T_in on the pinion [N m] (the one the model applies).
+
+    Returns
+    -------
+    list of str
+        Warnings, one line each.
+    """
+    name, torque = "operating.load_torque", load_torque
+    force = 2.0 * abs(load_torque) / (gear.module * gear.teeth_gear)
+    driving = 2.0 * abs(input_torque) / (gear.module * gear.teeth_pinion)
+    if driving > force * (1.0 + 1e-9):  # a given T_in that does not balance the load
+        name, torque, force = "operating.input_torque", input_torque, driving
+    sigma = nominal_contact_stress(gear, force)
+    text = (f"{name} = {torque:.4g} N m: tangential tooth force F_t = {force:.4g} N, nominal contact "
+            f"stress sigma_H0 = {sigma / 1e9:.3g} GPa (ISO 6336-2)")
+    if sigma > CONTACT_STRESS_LIMIT:
+        largest = abs(torque) * (CONTACT_STRESS_LIMIT / sigma) ** 2
+        raise ParameterError(
+            f"{text}, above the static contact strength of the best case-hardened gear steel, "
+            f"{CONTACT_STRESS_LIMIT / 1e9:.3g} GPa (ISO 6336-2, -5): the load crushes the flanks, which the "
+            f"elastic model cannot describe; it must be below {largest:.3g} N m for this gear pair")
+    if sigma > CONTACT_STRESS_WARNING:
+        return [f"{text}, above the contact fatigue limit of the best case-hardened gear steel "
+                f"({CONTACT_STRESS_WARNING / 1e9:.3g} GPa): real flanks would pit at this load, and the "
+                "shafts and bearings deflect far more than at the paper's load"]
+    return []
+
+
+def angle_unit_warnings(params) -> list[str]:
+    """Warn for a geometric angle whose value in degrees would be in range as radians.
+
+    An angle of x deg with 0 < x <= radians(upper limit), e.g. ``gear.crack.angle_deg = 0.785``
+    (45 deg in radians), is in range but far below the values used in practice; it is most
+    likely radians typed under the ``_deg`` key. Checked: ``gear.pressure_angle_deg``,
+    ``bearings.N.contact_angle_deg``, ``gear.crack.angle_deg``.
+
+    Returns
+    -------
+    list of str
+        One warning line per such angle.
+    """
+    from exudyn_gearbox.parameters.core import (
+        CONTACT_ANGLE_MAX_DEG,
+        CRACK_ANGLE_MAX_DEG,
+        PRESSURE_ANGLE_MAX_DEG,
+    )
+
+    angles = [("gear.pressure_angle_deg", params.gear.pressure_angle, PRESSURE_ANGLE_MAX_DEG)]
+    angles += [(f"bearings.{j}.contact_angle_deg", b.contact_angle, CONTACT_ANGLE_MAX_DEG)
+               for j, b in enumerate(params.bearings, start=1)]
+    if params.gear.crack is not None:
+        angles.append(("gear.crack.angle_deg", params.gear.crack.angle, CRACK_ANGLE_MAX_DEG))
+    warnings = []
+    for key, value, upper_deg in angles:
+        deg = math.degrees(value)
+        if 0.0 < deg <= math.radians(upper_deg):
+            warnings.append(f"{key} = {deg:.6g}: a very small angle; if it was meant in radians, "
+                            f"give {key} = {math.degrees(deg):.6g} (angles are in degrees)")
+    return warnings

@@ -5,7 +5,14 @@ cases are modules of :mod:`exudyn_gearbox.report.cases` (protocol:
 :mod:`exudyn_gearbox.report.protocol`); their independent simulations run once each on a
 process pool (:mod:`exudyn_gearbox.report.runner`), reduced inside the workers. The report is
 built in a temporary folder beside ``out_dir`` and renamed into place, so ``out_dir`` holds
-either a complete report or nothing new.
+either a complete report or nothing new; the folder gets the mode the user's umask gives.
+
+A report folder holds :data:`REPORT_MARKER`, the list of everything the build wrote. With
+``force`` an existing, non-empty ``out_dir`` is replaced whole only if it is such a folder and
+holds nothing else: a folder without the marker (a user's folder, or a report of a version
+before the marker, which its owner removes by hand) or with files the report did not write is
+refused before any work, and so is the current folder or a folder that holds it (a folder a
+process works in cannot be replaced).
 """
 
 from __future__ import annotations
@@ -24,7 +31,11 @@ import numpy as np
 from exudyn_gearbox.errors import GearboxError
 from exudyn_gearbox.report.context import ReportContext, ReportSettings, is_paper_case, set_label
 
-__all__ = ["ReportSettings", "build_report"]
+__all__ = ["REPORT_MARKER", "ReportSettings", "build_report", "check_report_folder"]
+
+REPORT_MARKER = ".exudyn-gearbox-report"
+"""File in every report folder: JSON ``{"written_by", "entries"}``, the folder's files and
+subfolders (paths relative to it) that the build wrote; ``--force`` replaces only such a folder."""
 
 
 def _json_clean(obj):
@@ -49,11 +60,60 @@ def _json_clean(obj):
     return str(obj)
 
 
-def _check_out_dir(out_dir: Path, force: bool) -> None:
-    """Refuse a report folder that cannot be written (:func:`exudyn_gearbox.files.check_output_folder`)."""
+def check_report_folder(out_dir, force: bool, option: str = "report folder") -> Path:
+    """Refuse, before any work, a report folder the build cannot write or must not replace;
+    returns it as a :class:`Path`.
+
+    Refused (one :class:`GearboxError` line naming ``option``): what
+    :func:`exudyn_gearbox.files.check_output_folder` refuses, the current folder or one that
+    holds it, and with ``force`` a non-empty folder that is not a report folder
+    (:data:`REPORT_MARKER`) or holds entries the report did not write.
+    """
     from exudyn_gearbox.files import check_output_folder
 
-    check_output_folder(out_dir, force, "report folder")
+    out_dir = check_output_folder(out_dir, force, option)
+    here = Path.cwd().resolve()
+    target = out_dir.resolve()
+    if target == here or target in here.parents:
+        raise GearboxError(f"{option} {str(out_dir)!r} is the current folder or holds it: a report replaces its "
+                           "folder whole, which cannot be done to the folder this command runs in; give a new "
+                           "folder, e.g. --out report")
+    if out_dir.is_dir() and any(out_dir.iterdir()):  # only with force (check_output_folder)
+        foreign = _entries_not_written(out_dir)
+        if foreign is None:
+            raise GearboxError(f"{option} {str(out_dir)!r} is not a report folder (it has no {REPORT_MARKER} file, "
+                               "which every report writes): --force replaces only a report's folder; choose "
+                               "another folder or empty this one yourself")
+        if foreign:
+            listed = ", ".join(foreign[:5]) + (", ..." if len(foreign) > 5 else "")
+            count = f"{len(foreign)} entr{'y' if len(foreign) == 1 else 'ies'}"
+            raise GearboxError(f"{option} {str(out_dir)!r} holds {count} the report did not write ({listed}): "
+                               "--force would delete them; move them out or choose another folder")
+    return out_dir
+
+
+def _folder_entries(folder: Path) -> set[str]:
+    """Files and subfolders below ``folder``, as paths relative to it (symbolic links not followed)."""
+    return {p.relative_to(folder).as_posix() for p in folder.rglob("*")}
+
+
+def _entries_not_written(out_dir: Path) -> list[str] | None:
+    """Entries of ``out_dir`` that its :data:`REPORT_MARKER` does not list; None without a
+    readable marker (not a report folder)."""
+    try:
+        written = json.loads((out_dir / REPORT_MARKER).read_text(encoding="utf-8"))["entries"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    if not isinstance(written, list):
+        return None
+    return sorted(_folder_entries(out_dir) - set(written) - {REPORT_MARKER})
+
+
+def _write_marker(folder: Path) -> None:
+    """Write :data:`REPORT_MARKER` into the finished report ``folder``, listing what it holds."""
+    entries = sorted(_folder_entries(folder))
+    (folder / REPORT_MARKER).write_text(json.dumps({"written_by": "exudyn-gearbox report", "entries": entries},
+                                                   indent=1), encoding="utf-8")
 
 
 def build_report(
@@ -96,8 +156,7 @@ def build_report(
     from exudyn_gearbox.report.runner import run_cases
     from exudyn_gearbox.signal import default_transient
 
-    out_dir = Path(out_dir)
-    _check_out_dir(out_dir, force)
+    out_dir = check_report_folder(out_dir, force)
     if jobs is not None and jobs < 1:
         raise GearboxError(f"jobs = {jobs!r}: must be an integer >= 1")
     n_workers = jobs or os.cpu_count() or 1
@@ -185,6 +244,7 @@ def build_report(
             ("metrics", "metrics.json"),
         ]
         html_writer.write_index(tmp / "index.html", "exudyn_gearbox validation report", intro, case_list, meta_rows)
+        _write_marker(tmp)
         _replace_dir(tmp, out_dir)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -195,8 +255,11 @@ def build_report(
 
 
 def _replace_dir(tmp: Path, out_dir: Path) -> None:
-    """Move the finished ``tmp`` folder to ``out_dir``, replacing an existing one whole."""
-    os.chmod(tmp, 0o755)
+    """Move the finished ``tmp`` folder to ``out_dir``, replacing an existing one whole; it gets
+    the mode of a new folder under the user's umask (``mkdtemp`` made it 0700)."""
+    from exudyn_gearbox.files import default_folder_mode
+
+    os.chmod(tmp, default_folder_mode())
     if out_dir.exists():
         trash = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".old", dir=out_dir.parent))
         trash.rmdir()

@@ -37,6 +37,31 @@ class SweepProgress:
         sys.stderr.flush()
 
 
+class ValidationProgress:
+    """``validating cases: 3,000 of 100,000 (6 s)`` on stderr while a spec's cases are
+    validated (:func:`~exudyn_gearbox.sweep.spec.load_spec`'s ``progress``), once the
+    validation has taken :data:`QUIET_S` and then every :data:`QUIET_S`: silent for small sweeps."""
+
+    QUIET_S = 2.0
+
+    def __init__(self, enabled: bool = True):
+        self.enabled = enabled
+        self.start = self.last = time.perf_counter()
+        self.shown = False
+
+    def __call__(self, done: int, total: int) -> None:
+        now = time.perf_counter()
+        if not self.enabled or (now - self.last < self.QUIET_S and not (self.shown and done == total)):
+            return
+        self.last, self.shown = now, True
+        sys.stderr.write(f"validating cases: {done:,} of {total:,} ({duration_text(now - self.start)})\n")
+        sys.stderr.flush()
+
+
+def _print_warning(text: str) -> None:
+    print(f"warning: {text}", file=sys.stderr)
+
+
 def require_sweep_dependencies() -> None:
     """Refuse with one line when the ``sweep`` extra (dask.distributed, xarray, zarr) is missing."""
     import importlib.util
@@ -51,14 +76,16 @@ def require_sweep_dependencies() -> None:
 def run_command(args) -> int:
     """``exudyn-gearbox sweep SPEC --out DIR [--workers N] [--scheduler ADDR] [--resume] [--json]``."""
     require_sweep_dependencies()
-    from exudyn_gearbox.sweep.engine import run_sweep
+    from exudyn_gearbox.sweep.engine import check_scheduler_address, run_sweep
     from exudyn_gearbox.sweep.spec import load_spec
 
-    spec = load_spec(args.spec)  # every case validated before anything runs
+    if args.scheduler is not None:
+        check_scheduler_address(args.scheduler)  # its format before anything else
+    spec = load_spec(args.spec, progress=ValidationProgress(enabled=not args.quiet))  # before anything runs
     start = time.perf_counter()
     progress = SweepProgress(len(spec.cases), enabled=not args.quiet)
     result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-                       progress=progress)
+                       progress=progress, warn=_print_warning)
     counts = result.counts
     failed = [{"case_id": c["case_id"], "error": c["error"]} for c in result.manifest["cases"]
               if c["status"] == "failed"]

@@ -13,14 +13,21 @@ A sweep's output folder holds
   paths, the ``<channel>:<feature>`` columns, ``status``; numbers written as Python's
   ``repr`` (shortest string that reads back to the same float64; pandas 3 reads them exactly,
   pandas 2 needs ``float_precision="round_trip"``);
-* ``manifest.json``: ``{"spec_hash", "n_cases", "cases": [{"case_id", "parameter_hash",
-  "status", "error", "wall_time_s", "worker"}, ...]}`` with status ``complete``, ``failed`` or
-  ``pending``;
+* ``manifest.json``: ``{"spec_hash", "n_cases", "counts", "parameters", "cases": [{"case_id",
+  "set", "parameter_hash", "status", "error", "wall_time_s", "worker"}, ...]}`` with status
+  ``complete``, ``failed`` or ``pending``; ``parameters`` is the parameter document
+  (:func:`~exudyn_gearbox.parameters.document.parameters_document`) of the spec's base set with
+  its ``[set]``, and a case's complete parameters are that with its ``set`` values (dotted path
+  -> value) on top (:meth:`SweepResult.parameters`; a complete case's run metadata holds its
+  document too); ``parameter_hash`` is the hash of the case's document (:func:`parameter_hash`);
 * ``journal.jsonl``: one line per finished case, appended after its waveforms are in the store;
-  the authoritative record that ``--resume`` reads (a line cut short by a kill is ignored).
+  the authoritative record that ``--resume`` reads (a line cut short by a kill is ignored and
+  cut off; any other unreadable line is skipped with a warning, and its case runs again; a
+  case journalled complete whose waveforms are not in the store runs again, with a warning).
   ``manifest.json`` and ``features.csv`` are rewritten from it, atomically, every few seconds
   and at the end;
-* ``spec.toml``: the spec file as given.
+* ``spec.toml``: the spec file as given;
+* ``.lock``: the pid of the sweep that has the folder open, locked (``flock``) while it runs.
 
 Anyone with xarray, zarr and pandas reads it without this package::
 
@@ -49,6 +56,7 @@ MANIFEST = "manifest.json"
 FEATURES = "features.csv"
 JOURNAL = "journal.jsonl"
 SPEC_COPY = "spec.toml"
+LOCK = ".lock"
 STATUSES = ("complete", "failed", "pending")
 
 
@@ -67,49 +75,102 @@ def dependency_versions() -> dict:
     return out
 
 
-def read_journal(path: Path) -> dict[int, dict]:
-    """Case id -> its last journal entry; a last line cut short (a kill mid-write) is skipped."""
+def read_journal(path: Path, n_cases: int | None = None, warn=None) -> dict[int, dict]:
+    """Case id -> its last journal entry.
+
+    A last line cut short (a kill mid-write) is skipped silently: that case was not recorded.
+    Any other line that is not an entry (not JSON, no integer ``case_id`` in [0, ``n_cases``),
+    an unknown ``status``: a damaged file) is skipped with ``warn(text)`` naming the file and
+    the line (default :func:`warnings.warn`): its case, having no entry, is pending and runs
+    again on ``--resume``, which loses nothing but that run's time.
+    """
     entries: dict[int, dict] = {}
     if not path.exists():
         return entries
-    with open(path, encoding="utf-8") as fh:
-        for line in fh:
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        for number, line in enumerate(fh, start=1):
             if not line.endswith("\n"):
                 break  # cut short: that case was not recorded
-            entry = json.loads(line)
-            entries[int(entry["case_id"])] = entry
+            entry = _journal_entry(line, n_cases)
+            if entry is None:
+                (warn or _warn)(f"{str(path)!r} line {number} is not a journal entry: skipped (its case, if "
+                                "any, is pending and runs again with --resume)")
+                continue
+            entries[entry["case_id"]] = entry
     return entries
+
+
+def _journal_entry(line: str, n_cases: int | None) -> dict | None:
+    """The entry of one journal line, or None for a line that is none."""
+    try:
+        entry = json.loads(line)
+    except ValueError:
+        return None
+    if not isinstance(entry, dict):
+        return None
+    case_id = entry.get("case_id")
+    if (isinstance(case_id, bool) or not isinstance(case_id, int) or case_id < 0
+            or (n_cases is not None and case_id >= n_cases) or entry.get("status") not in STATUSES):
+        return None
+    return entry
+
+
+def _warn(text: str) -> None:
+    warnings.warn(text, stacklevel=3)
 
 
 class DatasetWriter:
     """Writes a sweep's folder (client side only: workers never touch files).
 
     New folder: ``out`` must not exist (its parent must). ``resume=True``: ``out`` must hold a
-    sweep of the same spec hash; its complete cases are kept.
+    sweep of the same spec hash; its complete cases are kept, once the journal has been read
+    (:func:`read_journal`: damaged lines are skipped with ``warn``) and checked against the
+    waveform store (a case journalled complete whose waveforms are not all in the store is
+    pending again, with ``warn``).
+
+    The writer holds an exclusive lock on ``out/.lock`` (``fcntl.flock``, with its pid in the
+    file) from the folder's creation, or from before a resumed one is read, until
+    :meth:`close`: a second writer of the same folder (two sweeps, or a ``--resume`` while the
+    sweep runs) is refused before it reads or writes anything. The kernel releases the lock of
+    a killed process, so a kill never leaves a stale lock. (No lock where ``fcntl`` is missing.)
     """
 
-    def __init__(self, out, spec, resume: bool = False):
+    def __init__(self, out, spec, resume: bool = False, warn=None):
         self.out = Path(out)
         self.spec = spec
         self.entries: dict[int, dict] = {}
         self._store = None
-        if resume:
-            self._open_existing()
-        else:
-            self._create()
-        self._journal = open(self.out / JOURNAL, "a", encoding="utf-8")
+        self._warn = warn or _warn
+        self._lock = None
+        self._created = False  # this writer made ``out``
+        self._recorded = 0  # cases recorded by this writer
+        try:
+            if resume:
+                self._open_existing()
+            else:
+                self._create()
+            self._journal = open(self.out / JOURNAL, "a", encoding="utf-8")
+        except BaseException:
+            self._abandon()
+            raise
 
     # --- setup ---------------------------------------------------------------------------
     def _create(self) -> None:
+        exists = GearboxError(f"--out {str(self.out)!r} exists: add --resume to continue the sweep in it, "
+                              "or give a new folder")
         if self.out.exists():
-            raise GearboxError(f"--out {str(self.out)!r} exists: add --resume to continue the sweep in it, "
-                               "or give a new folder")
+            raise exists
         parent = self.out.parent
         if not parent.is_dir():
             raise GearboxError(f"--out {str(self.out)!r}: folder {str(parent)!r} does not exist")
         if not os.access(parent, os.W_OK | os.X_OK):
             raise GearboxError(f"--out {str(self.out)!r}: folder {str(parent)!r} is not writable")
-        self.out.mkdir()
+        try:
+            self.out.mkdir()
+        except FileExistsError:  # another sweep made it since the check above
+            raise exists from None
+        self._created = True
+        self._lock = lock_folder(self.out)
         write_text_atomically(self.out / SPEC_COPY, self.spec.text, force=True)
         self.flush()
 
@@ -117,6 +178,7 @@ class DatasetWriter:
         manifest = self.out / MANIFEST
         if not manifest.is_file():
             raise GearboxError(f"--resume: {str(self.out)!r} holds no sweep ({MANIFEST} not found)")
+        self._lock = lock_folder(self.out)
         try:
             stored = json.loads(manifest.read_text(encoding="utf-8"))
         except (OSError, ValueError) as exc:
@@ -125,11 +187,45 @@ class DatasetWriter:
             raise GearboxError(f"--resume: the spec differs from the one that started {str(self.out)!r} "
                                f"(spec hash {str(stored.get('spec_hash'))[:12]}... there, "
                                f"{self.spec.spec_hash[:12]}... now); use a new --out")
-        self.entries = read_journal(self.out / JOURNAL)
+        self.entries = read_journal(self.out / JOURNAL, len(self.spec.cases), self._warn)
+        drop_partial_line(self.out / JOURNAL)
         if (self.out / STORE).exists():
             import zarr
 
-            self._store = zarr.open_group(str(self.out / STORE), mode="r+")
+            try:
+                self._store = zarr.open_group(str(self.out / STORE), mode="r+")
+                self._arrays()
+            except Exception as exc:  # noqa: BLE001 - a damaged store raises what zarr raises
+                raise GearboxError(f"--resume: the waveform store {str(self.out / STORE)!r} cannot be opened "
+                                   f"({type(exc).__name__}: {exc}); remove it to run its cases again, or use "
+                                   "a new --out") from None
+        self._forget_unstored()
+
+    def _forget_unstored(self) -> None:
+        """Cases journalled complete whose waveforms are not all in the store become pending
+        again (their entries are dropped), with a warning: the store was deleted or damaged."""
+        complete = [cid for cid, e in self.entries.items() if e["status"] == "complete"]
+        missing = [cid for cid in complete if not self._stored(cid)]
+        if not missing:
+            return
+        for cid in missing:
+            del self.entries[cid]
+        shown = ", ".join(map(str, missing[:10])) + (", ..." if len(missing) > 10 else "")
+        where = f"{STORE} is missing" if self._store is None else f"their waveforms are missing from {STORE}"
+        self._warn(f"--resume: {len(missing)} of the {len(complete)} cases journalled complete in "
+                   f"{str(self.out)!r} run again: {where} (case {shown})")
+
+    def _stored(self, case_id: int) -> bool:
+        """Whether the store holds a chunk of every channel and of the metadata of ``case_id``."""
+        if self._store is None:
+            return False
+        root = self.out / STORE
+        for name, arr in self._arrays().items():
+            if name != "time":
+                key = arr.metadata.encode_chunk_key((case_id,) + (0,) * (arr.ndim - 1))
+                if not (root / name / key).is_file():
+                    return False
+        return True
 
     # --- what is done --------------------------------------------------------------------
     def status(self, case_id: int) -> str:
@@ -177,6 +273,7 @@ class DatasetWriter:
         self._journal.flush()
         os.fsync(self._journal.fileno())
         self.entries[case.case_id] = entry
+        self._recorded += 1
 
     def _create_store(self, run: dict) -> None:
         import dask.array as da
@@ -220,13 +317,22 @@ class DatasetWriter:
         cases = []
         for case in self.spec.cases:
             e = self.entries.get(case.case_id, {})
-            cases.append({"case_id": case.case_id, "parameter_hash": e.get("parameter_hash"),
+            cases.append({"case_id": case.case_id, "set": case.values, "parameter_hash": e.get("parameter_hash"),
                           "status": e.get("status", "pending"), "error": e.get("error"),
                           "wall_time_s": e.get("wall_time_s"), "worker": e.get("worker")})
         manifest = {"spec_hash": self.spec.spec_hash, "n_cases": len(cases), "counts": self.counts(),
-                    "cases": cases}
+                    "parameters": self._base_document(), "cases": cases}
         write_text_atomically(self.out / MANIFEST, json.dumps(manifest, indent=1, default=json_default), force=True)
         write_text_atomically(self.out / FEATURES, self._features_csv(), force=True)
+
+    def _base_document(self) -> dict:
+        """The parameter document of the cases' common set (the spec's base with its [set]),
+        made once: a case's parameters are it with the case's ``set`` values on top."""
+        if getattr(self, "_document", None) is None:
+            from exudyn_gearbox.parameters.document import parameters_document
+
+            self._document = parameters_document(self.spec.cases[0].base)
+        return self._document
 
     def _features_csv(self) -> str:
         from exudyn_gearbox.sweep.features import columns
@@ -242,9 +348,82 @@ class DatasetWriter:
                              *(_cell(feats.get(c)) for c in cols), e.get("status", "pending")])
         return buf.getvalue()
 
-    def close(self) -> None:
-        self.flush()
-        self._journal.close()
+    def close(self, failed: bool = False) -> None:
+        """Rewrite the summary files (:meth:`flush`) and release the folder's lock.
+
+        ``failed`` (the sweep stops with an exception or an interrupt): a folder this writer
+        created and recorded no case in is removed instead, so that a sweep that could not
+        start leaves nothing behind (and a rerun is not refused with "exists")."""
+        if failed and self._created and not self._recorded:
+            self._abandon()
+            return
+        try:
+            self.flush()
+        finally:
+            self._journal.close()
+            self._release()
+
+    def _abandon(self) -> None:
+        """Give up without writing: remove the folder if this writer created it, release the lock."""
+        journal = getattr(self, "_journal", None)
+        if journal is not None:
+            journal.close()
+        if self._created:
+            import shutil
+
+            shutil.rmtree(self.out, ignore_errors=True)
+        self._release()
+
+    def _release(self) -> None:
+        if self._lock is not None:
+            self._lock.close()  # closing the file releases its flock
+            self._lock = None
+
+
+def lock_folder(folder: Path):
+    """Open ``folder/.lock`` and hold an exclusive ``flock`` on it (non-blocking), with this
+    process's pid written in it; returns the open file (closing it releases the lock), or None
+    where ``fcntl`` does not exist. A folder locked by another writer is refused with one line
+    naming that writer's pid."""
+    try:
+        import fcntl
+    except ImportError:  # not POSIX: no lock
+        return None
+    fh = open(folder / LOCK, "a+", encoding="utf-8")
+    try:
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        fh.seek(0)
+        holder = fh.read().strip() or "?"
+        fh.close()
+        raise GearboxError(f"--out {str(folder)!r} is in use by another sweep (pid {holder}): wait until it "
+                           "has ended (then --resume continues it), or give another --out") from None
+    fh.seek(0)
+    fh.truncate()
+    fh.write(f"{os.getpid()}\n")
+    fh.flush()
+    return fh
+
+
+def drop_partial_line(path: Path) -> None:
+    """Cut a last line without its newline (a kill mid-write) off the end of ``path``, so that
+    the next appended journal entry starts a line of its own instead of being glued to it (one
+    unreadable line, and that entry lost)."""
+    if not path.exists():
+        return
+    with open(path, "rb+") as fh:
+        end = pos = fh.seek(0, os.SEEK_END)
+        cut = 0
+        while pos > 0:
+            step = min(4096, pos)
+            fh.seek(pos - step)
+            newline = fh.read(step).rfind(b"\n")
+            if newline >= 0:
+                cut = pos - step + newline + 1
+                break
+            pos -= step
+        if cut < end:
+            fh.truncate(cut)
 
 
 def _cell(value) -> str:
@@ -311,14 +490,32 @@ class SweepResult:
         """Case id -> journal entry (with the features at full precision)."""
         return read_journal(self.path / JOURNAL)
 
+    def _case_entries(self, case_id) -> list:
+        """The manifest's cases, after checking that ``case_id`` is one of them."""
+        cases = self.manifest["cases"]
+        if not (isinstance(case_id, (int, np.integer)) and 0 <= case_id < len(cases)):
+            raise GearboxError(f"case_id = {case_id!r}: must be an integer in [0, {len(cases) - 1}]")
+        return cases
+
+    def parameters(self, case_id: int):
+        """The complete :class:`~exudyn_gearbox.parameters.GearboxParameters` of a case (run or
+        not): the manifest's ``parameters`` document with the case's ``set`` values on top."""
+        from exudyn_gearbox.parameters import override_parameters
+        from exudyn_gearbox.parameters.document import parameters_from_document
+
+        case = self._case_entries(case_id)[case_id]
+        if "parameters" not in self.manifest or "set" not in case:
+            raise GearboxError(f"{str(self.path / MANIFEST)!r} records no parameters (written by an earlier "
+                               "version): run the sweep's spec again")
+        base = parameters_from_document(self.manifest["parameters"], f"{MANIFEST} parameters")
+        return override_parameters(base, case["set"])
+
     def result(self, case_id: int):
         """The stored waveforms of a complete case as a :class:`SimulationResult` (at the sweep's
         sample rate, with the run's metadata)."""
         from exudyn_gearbox.results import SimulationResult
 
-        cases = self.manifest["cases"]
-        if not (isinstance(case_id, (int, np.integer)) and 0 <= case_id < len(cases)):
-            raise GearboxError(f"case_id = {case_id!r}: must be an integer in [0, {len(cases) - 1}]")
+        cases = self._case_entries(case_id)
         if cases[case_id]["status"] != "complete":
             raise GearboxError(f"case {case_id} is {cases[case_id]['status']}, not complete")
         ds = self.waveforms.isel(case=int(case_id))

@@ -2,7 +2,7 @@
 
 A spec file (``docs/sweeps.md`` has the full grammar)::
 
-    base = "default"                 # a shipped set, or a TOML path relative to this file
+    base = "default"                 # a shipped set, or a TOML or result-file path relative to this file
     combine = "product"              # or "zip"
     seed = 1                         # for random axes
     [set]                            # fixed overrides of every case (dotted parameter paths)
@@ -28,10 +28,15 @@ each of the n samples (the same n samples for every case), with ``zip`` the samp
 with the other axes (n equal to their length).
 
 ``solver.t_end``, ``solver.dt`` and the sample rate are not axes: every case shares one time
-axis. Every case's parameter set is built and validated (:func:`with_overrides`, the gear-pair
-checks of :func:`exudyn_gearbox.physics.validity.check_gear_pair`) when the spec is loaded: one
-invalid case stops the sweep before anything runs, with a message naming the case and the
-parameter.
+axis. The case count is computed from the axes' lengths before any value is drawn or
+materialised, and a spec of more than :data:`MAX_CASES` cases is refused with its count. Every
+case's parameter set is built and validated (:func:`with_overrides`, the backend's solver
+method and options, the gear-pair checks of
+:func:`exudyn_gearbox.physics.validity.check_gear_pair`) when the spec is loaded, 1.5-5 ms
+per case with ``progress`` told every :data:`PROGRESS_EVERY` cases: one invalid case stops the
+sweep before anything runs, with a message naming the case and the parameter. (Not once per
+axis value instead: a value can be valid only together with another axis's value, e.g. a
+profile shift that avoids an undercut of fewer teeth.)
 """
 
 from __future__ import annotations
@@ -40,6 +45,7 @@ import hashlib
 import itertools
 import json
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -54,15 +60,34 @@ FIXED_PATHS = ("solver.t_end", "solver.dt")
 _TOP_KEYS = ("name", "base", "combine", "seed", "backend", "set", "axes", "outputs")
 _OUTPUT_KEYS = ("channels", "sample_rate", "transient", "features")
 _RANGE_TOL = 1e-9
+#: Most cases a sweep may have; more are refused before anything is materialised. Validation
+#: takes 1.5 ms per case on the project's 2-core machine when quiet, up to 5 ms when shared
+#: (2026-12-23): 100,000 cases validate in 2.5-8 min, with a progress line; the client's work
+#: per run is about 56 ms more, and the manifest and features.csv are rewritten from all cases
+#: every 2 s.
+MAX_CASES = 100_000
+#: Validation progress is reported every this many cases.
+PROGRESS_EVERY = 500
 
 
 @dataclass(frozen=True)
 class Case:
-    """One run of a sweep: its index and the swept values (dotted path -> value)."""
+    """One run of a sweep: its index and the swept values (dotted path -> value).
+
+    ``params`` is built on demand from the shared ``base`` set (``with_overrides``, 1.5-5
+    ms), so that a spec holds only the swept values of its cases: a few hundred bytes per
+    case instead of about 15 kB (1.5 GB at :data:`MAX_CASES`)."""
 
     case_id: int
     values: dict
-    params: object = field(repr=False, compare=False)  # GearboxParameters
+    base: object = field(repr=False, compare=False)  # GearboxParameters: the base set with [set]
+
+    @property
+    def params(self):
+        """The case's :class:`~exudyn_gearbox.parameters.GearboxParameters` (built anew each call)."""
+        from exudyn_gearbox.simulation import with_overrides
+
+        return with_overrides(self.base, self.values)
 
     def label(self) -> str:
         """``case 3 (operating.input_speed=40, ...)`` for messages."""
@@ -126,11 +151,13 @@ class SweepSpec:
 
     @property
     def t_end(self) -> float:
-        return self.cases[0].params.solver.t_end
+        """[s] of every case (``solver.t_end`` is no axis)."""
+        return self.cases[0].base.solver.t_end
 
     @property
     def dt(self) -> float:
-        return self.cases[0].params.solver.dt
+        """[s] of every case (``solver.dt`` is no axis)."""
+        return self.cases[0].base.solver.dt
 
     def normalised(self) -> dict:
         """The spec as plain JSON data (what the hash and the dataset attributes store)."""
@@ -142,8 +169,12 @@ class SweepSpec:
 
 
 def parameter_hash(params) -> str:
-    """SHA-256 (16 hex digits) of a parameter set's values (``to_dict``, canonical JSON)."""
-    text = json.dumps(params.to_dict(), sort_keys=True, default=json_default)
+    """SHA-256 (16 hex digits) of a parameter set's complete parameter document (every value,
+    model option, solver setting and the ``[outputs]`` table:
+    :func:`~exudyn_gearbox.parameters.document.parameters_document`), as canonical JSON."""
+    from exudyn_gearbox.parameters.document import parameters_document
+
+    text = json.dumps(parameters_document(params), sort_keys=True, default=json_default)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -159,30 +190,86 @@ def _count(value, where: str) -> int:
     return value
 
 
-def _range_values(path: str, table: dict) -> tuple:
-    """Values of a ``{start, stop, num}`` or ``{start, stop, step}`` axis."""
+def _range_grid(path: str, table: dict) -> tuple[float, float, int, float | None, bool]:
+    """A ``{start, stop, num}`` or ``{start, stop, step}`` axis, checked but not materialised:
+    ``(start, stop, number of values, step or None, whether the last value is stop)``."""
     where = f"axes.{path!r}"
     keys = set(table)
-    if keys == {"start", "stop", "num"}:
-        start, stop = _number(table["start"], f"{where}.start"), _number(table["stop"], f"{where}.stop")
-        num = _count(table["num"], f"{where}.num")
+    if keys not in ({"start", "stop", "num"}, {"start", "stop", "step"}):
+        raise ParameterError(f"{where}: a range is {{start, stop, num}} or {{start, stop, step}}, a random axis "
+                             f"{{distribution, ..., n}}; got keys {', '.join(sorted(keys)) or 'none'}")
+    start, stop = _number(table["start"], f"{where}.start"), _number(table["stop"], f"{where}.stop")
+    if "num" in keys:
+        return start, stop, _count(table["num"], f"{where}.num"), None, True
+    step = _number(table["step"], f"{where}.step")
+    if step == 0 or (stop - start) * step < 0:
+        raise ParameterError(f"{where}.step = {step!r}: must be non-zero and lead from start "
+                             f"{start!r} to stop {stop!r}")
+    ratio = (stop - start) / step
+    if not math.isfinite(ratio):
+        raise ParameterError(f"{where}: (stop - start) / step = {ratio!r} values; give a larger step")
+    n = round(ratio)
+    exact = abs(ratio - n) <= _RANGE_TOL * max(1.0, abs(ratio))
+    return start, stop, (n if exact else math.floor(ratio)) + 1, step, exact
+
+
+def _range_values(path: str, table: dict) -> tuple:
+    """Values of a ``{start, stop, num}`` (numpy.linspace) or ``{start, stop, step}`` axis."""
+    start, stop, num, step, exact = _range_grid(path, table)
+    if step is None:
         return tuple(float(v) for v in np.linspace(start, stop, num))
-    if keys == {"start", "stop", "step"}:
-        start, stop = _number(table["start"], f"{where}.start"), _number(table["stop"], f"{where}.stop")
-        step = _number(table["step"], f"{where}.step")
-        if step == 0 or (stop - start) * step < 0:
-            raise ParameterError(f"{where}.step = {step!r}: must be non-zero and lead from start "
-                                 f"{start!r} to stop {stop!r}")
-        ratio = (stop - start) / step
-        n = round(ratio)
-        exact = abs(ratio - n) <= _RANGE_TOL * max(1.0, abs(ratio))
-        last = n if exact else math.floor(ratio)
-        values = [start + k * step for k in range(last + 1)]
-        if exact:
-            values[-1] = stop
-        return tuple(values)
-    raise ParameterError(f"{where}: a range is {{start, stop, num}} or {{start, stop, step}}, a random axis "
-                         f"{{distribution, ..., n}}; got keys {', '.join(sorted(keys)) or 'none'}")
+    values = [start + k * step for k in range(num)]
+    if exact:
+        values[-1] = stop
+    return tuple(values)
+
+
+def _axis_length(path: str, value) -> int:
+    """Number of values of an axis, from its table (nothing drawn or materialised)."""
+    where = f"axes.{path!r}"
+    if isinstance(value, list):
+        if not value:
+            raise ParameterError(f"{where}: give at least one value")
+        return len(value)
+    if isinstance(value, dict) and "distribution" in value:
+        return _count(value.get("n"), f"{where}.n")
+    if isinstance(value, dict):
+        return _range_grid(path, value)[2]
+    raise ParameterError(f"{where} = {value!r}: must be a list, a range table or a random table")
+
+
+def _case_count(lengths: dict, random_paths: tuple, combine: str) -> int:
+    """Number of cases of axes with these lengths (dotted path -> number of values) [exact int].
+
+    Refuses random axes of unequal ``n`` and, with ``zip``, axes of unequal length."""
+    rnd = {p: n for p, n in lengths.items() if p in random_paths}
+    if len(set(rnd.values())) > 1:
+        raise ParameterError("random axes are drawn jointly and need the same n; got "
+                             + ", ".join(f"{p}: {n}" for p, n in rnd.items()))
+    if combine == "zip":
+        if len(set(lengths.values())) > 1:
+            raise ParameterError("combine = 'zip' needs axes of equal length; got "
+                                 + ", ".join(f"{p}: {n}" for p, n in lengths.items()))
+        return next(iter(lengths.values()))
+    samples = next(iter(rnd.values())) if rnd else 1
+    return math.prod(n for p, n in lengths.items() if p not in random_paths) * samples
+
+
+def _check_case_count(lengths: dict, random_paths: tuple, combine: str) -> int:
+    """The case count (:func:`_case_count`), refused above :data:`MAX_CASES` with the count."""
+    count = _case_count(lengths, random_paths, combine)
+    if count > MAX_CASES:
+        shape = f"{combine} of " + " x ".join(f"{p}: {_big(n)}" for p, n in lengths.items())
+        raise ParameterError(f"[axes] give {_big(count)} cases ({shape}); a sweep runs at most {MAX_CASES:,} "
+                             f"cases: use fewer values, or split it into several sweeps (one per value "
+                             f"of {next(iter(lengths))!r}, say)")
+    return count
+
+
+def _big(n: int) -> str:
+    """``1,234,567``; from 1e15 on ``1.23e300`` (a product of axes can have hundreds of digits)."""
+    digits = str(n)
+    return f"{n:,}" if n < 10**15 else f"{digits[0]}.{digits[1:3]}e{len(digits) - 1}"
 
 
 def _random_values(path: str, table: dict, rng) -> tuple:
@@ -215,44 +302,41 @@ def _check_axis_path(path: str, where: str) -> None:
                              f"and [outputs])")
 
 
-def _axes(raw: dict, seed) -> tuple[dict, tuple]:
-    """Dotted path -> tuple of values, and the random paths, in file order."""
+def _axes(raw: dict, seed, combine: str) -> tuple[dict, tuple]:
+    """Dotted path -> tuple of values, and the random paths, in file order.
+
+    The case count is computed from the axes' lengths and checked against :data:`MAX_CASES`
+    before any value is drawn or materialised (``num = 10000000000`` is refused at once)."""
     if not isinstance(raw, dict) or not raw:
         raise ParameterError("[axes] must be a table with at least one dotted path = values")
-    rng = np.random.default_rng(seed)
-    axes, random_paths = {}, []
+    lengths, random_paths = {}, []
     for path, value in raw.items():
         _check_axis_path(path, "axes")
-        if isinstance(value, list):
-            if not value:
-                raise ParameterError(f"axes.{path!r}: give at least one value")
-            axes[path] = tuple(value)
-        elif isinstance(value, dict) and "distribution" in value:
+        lengths[path] = _axis_length(path, value)
+        if isinstance(value, dict) and "distribution" in value:
             if seed is None:
                 raise ParameterError(f"axes.{path!r} is random: give a top-level seed = <integer>")
-            axes[path] = _random_values(path, value, rng)
             random_paths.append(path)
-        elif isinstance(value, dict):
-            axes[path] = _range_values(path, value)
+    _check_case_count(lengths, tuple(random_paths), combine)
+    rng = np.random.default_rng(seed)
+    axes = {}
+    for path, value in raw.items():
+        if isinstance(value, list):
+            axes[path] = tuple(value)
+        elif path in random_paths:
+            axes[path] = _random_values(path, value, rng)
         else:
-            raise ParameterError(f"axes.{path!r} = {value!r}: must be a list, a range table or a random table")
+            axes[path] = _range_values(path, value)
     return axes, tuple(random_paths)
 
 
 def _combinations(axes: dict, random_paths: tuple, combine: str) -> list[dict]:
-    """The swept values of each case (dotted path -> value), in case order."""
+    """The swept values of each case (dotted path -> value), in case order (lengths checked
+    by :func:`_case_count`)."""
     det = {p: v for p, v in axes.items() if p not in random_paths}
     rnd = {p: v for p, v in axes.items() if p in random_paths}
-    lengths = {p: len(v) for p, v in rnd.items()}
-    if len(set(lengths.values())) > 1:
-        raise ParameterError("random axes are drawn jointly and need the same n; got "
-                             + ", ".join(f"{p}: {n}" for p, n in lengths.items()))
     samples = [dict(zip(rnd, vals)) for vals in zip(*rnd.values())] if rnd else [{}]
     if combine == "zip":
-        lens = {p: len(v) for p, v in axes.items()}
-        if len(set(lens.values())) > 1:
-            raise ParameterError("combine = 'zip' needs axes of equal length; got "
-                                 + ", ".join(f"{p}: {n}" for p, n in lens.items()))
         return [dict(zip(axes, vals)) for vals in zip(*axes.values())]
     det_cases = [dict(zip(det, vals)) for vals in itertools.product(*det.values())] if det else [{}]
     out = []
@@ -263,10 +347,9 @@ def _combinations(axes: dict, random_paths: tuple, combine: str) -> list[dict]:
 
 
 def _read(path: Path) -> tuple[dict, str]:
-    if path.is_dir():
-        raise ParameterError(f"sweep spec {str(path)!r} is a directory, not a TOML file")
-    if not path.is_file():
-        raise ParameterError(f"sweep spec {str(path)!r} not found")
+    from exudyn_gearbox.files import check_input_file
+
+    check_input_file(path, "sweep spec", ParameterError, "a TOML file")  # a folder, a FIFO, a name too long: said so
     try:
         text = path.read_text(encoding="utf-8")
         return tomllib.loads(text), text
@@ -287,8 +370,11 @@ def _base(raw: dict, folder: Path) -> str:
     path = Path(base)
     if not path.is_absolute():
         path = folder / path
-    if path.suffix != ".toml":
-        raise ParameterError(f"base = {base!r}: neither a shipped set ({', '.join(SHIPPED_SETS)}) nor a .toml file")
+    from exudyn_gearbox.parameters.document import RESULT_SUFFIXES
+
+    if path.suffix not in (".toml", *RESULT_SUFFIXES):
+        raise ParameterError(f"base = {base!r}: neither a shipped set ({', '.join(SHIPPED_SETS)}), a .toml file "
+                             f"nor a result file ({', '.join(RESULT_SUFFIXES)}) whose parameters to sweep")
     return str(path.resolve())
 
 
@@ -319,19 +405,21 @@ def _outputs(raw) -> tuple[tuple, float | None, float | None, tuple]:
     return tuple(dict.fromkeys(channels)), rate, transient, tuple(dict.fromkeys(features))
 
 
-def load_spec(path) -> SweepSpec:
+def load_spec(path, progress=None) -> SweepSpec:
     """Read, parse and validate a sweep spec file; every case's parameters are built here.
 
     Raises :class:`ParameterError` (one line) for a syntax error, an unknown key, a bad axis,
-    an axis that may not vary, an unknown channel or feature, or an invalid case (naming the
-    case and the parameter).
+    an axis that may not vary, more than :data:`MAX_CASES` cases, an unknown channel or
+    feature, or an invalid case (naming the case and the parameter). ``progress(done, total)``
+    is called while the cases are validated (every :data:`PROGRESS_EVERY` cases).
     """
     path = Path(path)
     raw, text = _read(path)
-    return spec_from_dict(raw, folder=path.resolve().parent, text=text, name=path.stem)
+    return spec_from_dict(raw, folder=path.resolve().parent, text=text, name=path.stem, progress=progress)
 
 
-def spec_from_dict(raw: dict, folder: Path | None = None, text: str = "", name: str = "sweep") -> SweepSpec:
+def spec_from_dict(raw: dict, folder: Path | None = None, text: str = "", name: str = "sweep",
+                   progress=None) -> SweepSpec:
     """:func:`load_spec` on an already parsed TOML dict; relative base paths from ``folder``."""
     from exudyn_gearbox import __version__
     from exudyn_gearbox.backends import BACKENDS
@@ -353,22 +441,13 @@ def spec_from_dict(raw: dict, folder: Path | None = None, text: str = "", name: 
     fixed = raw.get("set", {})
     if not isinstance(fixed, dict):
         raise ParameterError("[set] must be a table of dotted path = value")
-    axes, random_paths = _axes(raw.get("axes"), seed)
+    axes, random_paths = _axes(raw.get("axes"), seed, combine)
     for path in axes:
         if path in fixed:
             raise ParameterError(f"{path!r} is both in [set] and in [axes]: give it in one")
     channels, rate, transient, features = _outputs(raw.get("outputs"))
     base = _base(raw, folder or Path.cwd())
     base_params = with_overrides(load_parameters(base), fixed)
-    cases = []
-    for i, values in enumerate(_combinations(axes, random_paths, combine)):
-        case = Case(i, values, None)
-        try:
-            params = with_overrides(base_params, values)
-            _check_case(params)
-        except ParameterError as exc:
-            raise ParameterError(f"{case.label()}: {exc}") from None
-        cases.append(Case(i, values, params))
     t_end = base_params.solver.t_end
     if transient is None:
         from exudyn_gearbox.signal import default_transient
@@ -376,11 +455,12 @@ def spec_from_dict(raw: dict, folder: Path | None = None, text: str = "", name: 
         transient = default_transient(t_end)
     if transient >= t_end:
         raise ParameterError(f"outputs.transient = {transient!r} s: must be shorter than solver.t_end = {t_end!r} s")
+    _check_outputs(channels, rate, float(transient), features, base_params)  # once, before the cases
+    cases = _validated_cases(base_params, _combinations(axes, random_paths, combine), backend, progress)
     spec = SweepSpec(name=str(raw.get("name", name)), base=base, combine=combine, seed=seed, backend=backend,
                      fixed=dict(fixed), axes=axes, random_axes=random_paths, channels=channels,
-                     sample_rate=rate, transient=float(transient), features=features, cases=tuple(cases),
+                     sample_rate=rate, transient=float(transient), features=features, cases=cases,
                      text=text)
-    _check_outputs(spec, base_params)
     digest = hashlib.sha256(json.dumps(
         {"spec": spec.normalised(), "base": to_toml_dict(load_parameters(base)), "version": __version__},
         sort_keys=True, default=json_default).encode()).hexdigest()
@@ -393,21 +473,93 @@ def _replace_hash(spec: SweepSpec, digest: str) -> SweepSpec:
     return dataclasses.replace(spec, spec_hash=digest)
 
 
-def _check_case(params) -> None:
-    """The checks of a case that need no mesh-stiffness table (gear-pair validity)."""
-    from exudyn_gearbox.physics.validity import check_gear_pair
+def _validated_cases(base_params, combinations: list[dict], backend: str, progress=None) -> tuple[Case, ...]:
+    """Every case's parameter set built and checked (:func:`_check_case`), in case order.
 
+    1.5-5 ms per case (:data:`MAX_CASES`): 100,000 cases take minutes, so ``progress(done, total)`` is called every :data:`PROGRESS_EVERY` cases
+    and at the end. The first invalid case raises, naming the case and the parameter."""
+    total = len(combinations)
+    cases = []
+    for i, values in enumerate(combinations):
+        case = Case(i, values, base_params)
+        try:
+            _check_case(case.params, backend)
+        except ParameterError as exc:
+            raise ParameterError(f"{case.label()}: {exc}") from None
+        cases.append(case)
+        if progress is not None and ((i + 1) % PROGRESS_EVERY == 0 or i + 1 == total):
+            progress(i + 1, total)
+    return tuple(cases)
+
+
+def _check_case(params, backend: str) -> None:
+    """The checks of a case that need no mesh-stiffness table: the backend's solver method and
+    options (:func:`~exudyn_gearbox.simulation.check_backend`, in spec keys), gear-pair validity."""
+    from exudyn_gearbox.physics.validity import check_gear_pair
+    from exudyn_gearbox.simulation import check_backend
+
+    try:
+        check_backend(params, backend)
+    except ParameterError as exc:
+        raise ParameterError(spec_advice(str(exc))) from None
     check_gear_pair(params.gear)
 
 
-def _check_outputs(spec: SweepSpec, base_params) -> None:
-    """Channels against the model's registry, the sample rate against dt, features against both."""
+def spec_advice(message: str) -> str:
+    """``message`` with the command-line options it advises (``--method radau``, ``--dt 2.5e-06``,
+    ``--backend numpy``: the words of ``simulate``) replaced by the spec keys that set the same
+    (``"solver.method" = "radau"``): ``sweep`` has no such options. Other text is kept."""
+    from exudyn_gearbox.backends import ALL_METHODS, BACKENDS
+
+    keys, used = _spec_keys(), []
+
+    def key(match) -> str:
+        path, value = keys[match.group(1)], match.group(2)
+        used.append(path)
+        name = path if path == "backend" else f'"{path}"'
+        if value is None:
+            return name
+        if _is_number(value):
+            return f"{name} = {value}"
+        if value in ALL_METHODS or value in BACKENDS:
+            return f'{name} = "{value}"'
+        return f"{name} {value}"  # a following word, not the option's value
+
+    pattern = r"(" + "|".join(re.escape(o) for o in keys) + r")(?![\w-])(?: ([\w.+-]+))?"
+    text = re.sub(pattern, key, message)
+    if not used:
+        return message
+    where = [f'"{p}" in [set]' + ("" if p in FIXED_PATHS else " or [axes]") for p in dict.fromkeys(used)
+             if p != "backend"] + (["backend at its top level"] if "backend" in used else [])
+    return f"{text} (keys of the sweep spec: {', '.join(where)})"
+
+
+def _spec_keys() -> dict[str, str]:
+    """Command-line option -> the spec key that sets the same: the flags of
+    :data:`~exudyn_gearbox.simulation.OVERRIDE_ALIASES` (``--method`` -> ``solver.method``) and
+    ``--backend`` -> the spec's top-level ``backend``."""
+    from exudyn_gearbox.simulation import OVERRIDE_ALIASES
+
+    return {f"--{k.replace('_', '-')}": path for k, path in OVERRIDE_ALIASES.items()} | {"--backend": "backend"}
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _check_outputs(channels: tuple, rate: float | None, transient: float, features: tuple, base_params) -> None:
+    """Channels against the model's registry, the sample rate [Hz] against dt, features against
+    both (``transient`` [s] before them)."""
     from exudyn_gearbox.model.system import build_system
     from exudyn_gearbox.outputs import OutputSpec, resolve
     from exudyn_gearbox.sweep.features import check_features
 
     system = build_system(base_params)
-    resolve(OutputSpec(spec.channels, spec.sample_rate), system, base_params.solver.dt)
-    rate = spec.sample_rate or 1.0 / base_params.solver.dt
-    n_after = int(math.floor((spec.t_end - spec.transient) * rate * (1 + 1e-12))) + 1
-    check_features(spec.features, spec.channels, n_after, len(base_params.bearings))
+    dt, t_end = base_params.solver.dt, base_params.solver.t_end
+    resolve(OutputSpec(channels, rate), system, dt)
+    n_after = int(math.floor((t_end - transient) * (rate or 1.0 / dt) * (1 + 1e-12))) + 1
+    check_features(features, channels, n_after, len(base_params.bearings))

@@ -40,13 +40,46 @@ def test_cli_compare_beam_mode(run_cli):
     assert max(data["time_response_max_rel_diff"].values()) < 1e-10
 
 
+def _first_order_shifts(a_ref: np.ndarray, a_other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues of ``a_ref`` and, for each, its first-order shift in ``a_other``:
+    d lambda_i = y_i^H dA x_i / (y_i^H x_i), with left and right eigenvectors y_i, x_i
+    (Wilkinson, The Algebraic Eigenvalue Problem, 1965, ch. 2). A norm bound
+    kappa_i ||dA|| is useless here: the M^-1 K block (1e10 1/s^2) swamps the rest."""
+    import scipy.linalg
+
+    lam, left, right = scipy.linalg.eig(a_ref, left=True, right=True)
+    delta = a_other - a_ref
+    shift = (np.einsum("ij,ik,kj->j", left.conj(), delta, right)
+             / np.einsum("ij,ij->j", left.conj(), right))
+    return lam, shift
+
+
 def test_modes_on_both_backends(flexible_system):
+    """Both backends' modes agree within what the difference of their linearised matrices
+    (Exudyn's finite-difference tangents, themselves checked by compare at 1e-6) moves them.
+
+    The tolerance of each mode is derived, not fixed: the first-order shift d lambda of its
+    eigenvalue (:func:`_first_order_shifts`, from the two state matrices) gives
+    |d f| ~ |d lambda| / 2 pi and, since zeta = -cos(arg lambda), |d zeta| <= |d lambda| /
+    |lambda|; the check allows 10 times that (second-order terms) plus 1e-9 |lambda| (the
+    round-off of the eigen solvers). A fixed relative tolerance failed on another CPU for the
+    lightly damped first mode, whose damping ratio is small beside the tangent error (1.47e-4
+    relative against 1e-4)."""
+    from exudyn_gearbox.model.linearization import state_matrix
+
     a = modal.modes(flexible_system, "numpy")["modes"]
     b = modal.modes(flexible_system, "exudyn")["modes"]
-    fa, fb = (np.array([m["frequency_hz"] for m in x]) for x in (a, b))
-    assert fa.size == fb.size
-    # Exudyn's finite-difference tangents (4e-7 of D, 1e-7 of K): the heavily damped modes
-    # move most, measured 5.5e-6 (the undamped eigenfrequencies of compare: 8.7e-7)
-    np.testing.assert_allclose(fb, fa, rtol=2e-5)
-    za, zb = (np.array([m["damping_ratio"] for m in x]) for x in (a, b))
-    np.testing.assert_allclose(zb, za, rtol=1e-4, atol=1e-6)
+    assert len(a) == len(b)
+    m_a, k_a, c_a, _ = modal.linear_model(flexible_system, "numpy")
+    m_b, k_b, c_b, _ = modal.linear_model(flexible_system, "exudyn")
+    lam, shift = _first_order_shifts(state_matrix(m_a, k_a, c_a), state_matrix(m_b, k_b, c_b))
+    for mode_a, mode_b in zip(a, b):
+        omega = 2 * np.pi * mode_a["frequency_hz"]
+        target = omega * (-mode_a["damping_ratio"] + 1j * np.sqrt(1 - mode_a["damping_ratio"] ** 2))
+        i = int(np.argmin(np.abs(lam - target)))
+        assert abs(lam[i] - target) <= 1e-9 * omega  # the same eigenvalue as modal.modes'
+        allowed = 10 * abs(shift[i]) + 1e-9 * omega
+        assert abs(mode_b["frequency_hz"] - mode_a["frequency_hz"]) <= allowed / (2 * np.pi), mode_a
+        assert abs(mode_b["damping_ratio"] - mode_a["damping_ratio"]) <= allowed / omega, mode_a
+        # the tangent error is small: each mode moves by less than 2e-5 of its |lambda|
+        assert abs(shift[i]) < 2e-5 * omega, mode_a

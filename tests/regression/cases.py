@@ -57,6 +57,3 @@ case covers both flanks and the gap (the sourced backlash, 133 um, is never reac
 SEPARATION_CHANNELS = ("mesh_contact", "mesh_deflection")
 CASES = ("mesh_stiffness_table", "rk4_coupled_30hz", "rk4_decoupled_30hz", "rk4_separation_30hz",
          "rk4_aligned_coupled_30hz")
-PRE_CHANGE_CASES = ("rk4_coupled_30hz", "rk4_decoupled_30hz", "rk4_aligned_coupled_30hz")
-"""Cases stored before the per-pair mesh (issue 12), and before rk4-aligned's event location
-(``rk4_aligned_coupled_30hz``): they must reproduce to the bit."""

@@ -6,6 +6,14 @@ with a message saying why the numbers changed.
     python tests/regression/regenerate.py          # show differences only
     python tests/regression/regenerate.py --write  # and overwrite data/*.npz
     python tests/regression/regenerate.py --write --case rk4_separation_30hz  # one case only
+
+On another CPU (or another numba, numpy or libm build) the printed differences are not zero:
+numba compiles for the host CPU and libm may round transcendental functions differently, so
+expect relative differences up to about 1e-13, and up to about 1e-9 in the case whose teeth
+separate (measured between two machines, and with ``NUMBA_CPU_NAME=generic``:
+test_regression.py), below the test's tolerances (1e-10; 1e-7 for that case). Such
+differences are no reason to regenerate. Regenerate only after an intended change of the
+physics or the integrator, on any machine, and review the differences it prints first.
 """
 
 from __future__ import annotations

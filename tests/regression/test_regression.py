@@ -1,10 +1,26 @@
 """Golden arrays: the code against its own reviewed past output (see cases.py).
 
-Tolerance: 1e-8 of each array's largest magnitude. Identical code reproduces the arrays to
-the last bit on one machine; 1e-8 leaves room for another libm / numba rounding over the
-3000-step runs: a relative 1e-15 change of e_o moved the channels by at most 2e-14 of their
-range over 0.03 s (measured), so round-off differences stay far below 1e-8, while any change
-of the physics or the integrator moves them by far more.
+Tolerances, relative to each array's largest magnitude, from measured cross-machine
+differences. Identical code reproduces the arrays to the last bit on the machine that stored
+them, but not on another: numba compiles for the host CPU (fused multiply-adds, vectorised
+reductions), and numpy and libm builds round some functions differently in the last bit.
+Measured on 2026-12-23 between the arrays stored on the previous development machine and this
+one (and, identically, with numba's code for a generic x86-64 target, ``NUMBA_CPU_NAME=generic``):
+
+* runs without tooth separation and the mesh table: at most 3.5e-14 (a run's sensitivity to
+  round-off: a change of e_o by 1 to 3 ulps moves them by 3e-14 to 1.2e-13 over 0.03 s).
+  Tolerance :data:`RTOL` = 1e-10, about 1000 times that;
+* the run whose teeth separate and strike their back flanks (``rk4_separation_30hz``): at most
+  6.3e-10. A contact that opens or closes within a different RK4 stage on the two machines
+  moves the response by far more than round-off alone does; tolerance 1e-7, 160 times that.
+
+Any change of the physics or the integrator moves the arrays by far more (a one-term change of
+the mesh force: 1e-3 and more).
+
+No float is compared bit for bit with a stored file. The bit-for-bit checks run within one
+process: the same case twice (here), the derived physics with and without the disk cache
+(tests/unit/test_derived_cache.py), size-zero faults against the healthy model
+(test_bearing_defects.py, test_tooth_crack.py).
 """
 
 import sys
@@ -14,10 +30,11 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from cases import CASES, PRE_CHANGE_CASES, run_case  # noqa: E402
+from cases import CASES, run_case  # noqa: E402
 
 DATA = Path(__file__).resolve().parent / "data"
-RTOL = 1e-8
+RTOL = 1e-10
+RTOL_BY_CASE = {"rk4_separation_30hz": 1e-7}
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -31,16 +48,14 @@ def test_matches_stored_arrays(case):
             ref = old[key]
             scale = max(np.max(np.abs(ref)), 1e-300)
             diff = np.max(np.abs(new[key] - ref)) / scale
-            assert diff <= RTOL, f"{case}/{key}: relative difference {diff:.3g}"
+            tolerance = RTOL_BY_CASE.get(case, RTOL)
+            assert diff <= tolerance, f"{case}/{key}: relative difference {diff:.3g} > {tolerance:.0e}"
 
 
-@pytest.mark.parametrize("case", PRE_CHANGE_CASES)
-def test_pre_change_model_reproduced_to_the_bit(case):
-    """No gear errors and no backlash: the per-pair mesh (issue 12) is the single-deflection
-    model it replaced, operation for operation, so the runs stored before it come back to the
-    last bit on the machine that stored them (another libm or numba build may differ in the
-    last bits: the 1e-8 test above is the portable one)."""
-    new = run_case(case)
-    with np.load(DATA / f"{case}.npz") as old:
-        for key in old.files:
-            assert np.array_equal(new[key], old[key]), f"{case}/{key} differs"
+@pytest.mark.parametrize("case", [c for c in CASES if c.startswith("rk4")])
+def test_two_runs_in_one_process_are_equal_to_the_bit(case):
+    """The compiled loop is deterministic: the same case twice gives the same bits."""
+    first, second = run_case(case), run_case(case)
+    for key in first:
+        assert np.array_equal(first[key], second[key]), f"{case}/{key} differs between two runs"
+

@@ -130,7 +130,7 @@ def test_version_is_the_project_version(capsys):
 def test_every_option_of_every_command_has_help():
     parser = build_parser()
     sub = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
-    assert set(sub.choices) == {"info", "simulate", "compare", "report", "modes", "analyze", "sweep"}
+    assert set(sub.choices) == {"info", "simulate", "compare", "report", "modes", "analyze", "sweep", "warmup"}
     for name, command in sub.choices.items():
         for action in command._actions:
             if action.option_strings and action.dest != "help":
@@ -251,24 +251,56 @@ def test_channel_units():
 
 
 # --- 8. run-time estimate and progress heartbeat ------------------------------------------
-def test_long_stiff_run_is_estimated_before_it_starts():
-    """The printed set with Radau over 2 s: the report measured hours for it (issue 10: about
-    9e3 s); the probe must say minutes at least, the default RK4 run (0.5 s, README) seconds."""
+def test_fixed_step_estimate_holds():
+    """The two-probe estimate of a fixed-step run lies within a factor of 2 of the run's own
+    wall time (issue 21: a factor of 2 for every method)."""
+    from exudyn_gearbox.backends import numpy_backend
     from exudyn_gearbox.model.system import build_system
     from exudyn_gearbox.parameters import load_parameters
-    from exudyn_gearbox.runtime import LONG_RUN_S, estimate_run, long_run_notice
+    from exudyn_gearbox.runtime import estimate_run
     from exudyn_gearbox.simulation import with_overrides
 
-    printed = load_parameters("printed")
+    params = with_overrides(load_parameters("default"), t_end=0.3)
+    system = build_system(params)
+    estimate = estimate_run(system, params.solver, "numpy")
     start = time.perf_counter()
-    estimate = estimate_run(build_system(printed), printed.solver, "numpy")
-    assert time.perf_counter() - start < 30
-    assert estimate is not None and estimate.wall_s > 300
-    notice = long_run_notice(estimate, "radau")
-    assert notice.startswith("note: ") and "--t-end" in notice and "--method" in notice
-    default = with_overrides(load_parameters("default"), t_end=0.2)
-    quick = estimate_run(build_system(default), default.solver, "numpy")
-    assert quick is not None and quick.wall_s < LONG_RUN_S
+    numpy_backend.simulate(system, params.solver, check_stability=False)
+    wall = time.perf_counter() - start
+    assert estimate is not None and estimate.source == "probe"
+    assert 0.5 <= estimate.wall_s / wall <= 2.0, (estimate, wall)
+
+
+def test_stiff_run_is_rated_after_its_start_up():
+    """The printed set with Radau (stiff): its first steps from rest are many times slower per
+    simulated second than the rest (a probe of them said 7.8 h for a 9 min run). The rate of
+    the run itself, over the latest half of its first seconds, gives the whole run's wall time
+    within a factor of 2; and the notice names how it was measured."""
+    from exudyn_gearbox.backends import numpy_backend
+    from exudyn_gearbox.model.system import build_system
+    from exudyn_gearbox.parameters import load_parameters
+    from exudyn_gearbox.runtime import RunRate, estimate_run, long_run_notice
+    from exudyn_gearbox.simulation import with_overrides
+
+    params = with_overrides(load_parameters("printed"), t_end=0.008)
+    system = build_system(params)
+    assert estimate_run(system, params.solver, "numpy") is None  # no probe of the start-up
+    rate = RunRate(params.solver.t_end, settle_s=2.0)
+    first = []
+
+    def watch(fraction):
+        rate.report(fraction)
+        if not first:
+            estimate = rate.estimate()
+            if estimate is not None:
+                first.append(estimate)
+
+    start = time.perf_counter()
+    numpy_backend.simulate(system, params.solver, progress=watch, check_stability=False)
+    wall = time.perf_counter() - start
+    assert first, f"no estimate within a {wall:.1f} s run"
+    assert 0.5 <= first[0].wall_s / wall <= 2.0, (first[0], wall)
+    notice = long_run_notice(first[0], "radau")
+    assert notice.startswith("note: ") and "of this run" in notice and "--t-end" in notice
 
 
 def test_progress_heartbeat_redraws_while_the_solver_is_silent(capsys):
@@ -291,8 +323,8 @@ def test_cli_announces_a_long_run_and_shows_progress():
     finally:
         proc.kill()
         proc.communicate()
-    assert first.startswith("note: this run takes about") and "--t-end" in first
-    assert second.startswith("simulate (numpy) [")
+    assert first.startswith("simulate (numpy) [") or first.startswith("note: this run takes about"), first
+    assert "note: this run takes about" in first + second and "--t-end" in first + second
 
 
 # --- 9. importing plotting leaves matplotlib alone ----------------------------------------

@@ -52,21 +52,41 @@ def test_entries_are_whole_or_recomputed(cache_dir):
         calls.append(1)
         return {"x": np.arange(4.0), "s": np.array("static equilibrium")}
 
-    first = derived_cache.cached("demo", (1.5,), compute)
-    second = derived_cache.cached("demo", (1.5,), compute)
+    code = derived_cache.PHYSICS_CODE
+    first = derived_cache.cached("demo", (1.5,), compute, code=code)
+    second = derived_cache.cached("demo", (1.5,), compute, code=code)
     assert len(calls) == 1
     assert np.array_equal(first["x"], second["x"]) and str(second["s"]) == "static equilibrium"
     files = list(cache_dir.iterdir())
     assert [f.suffix for f in files] == [".npz"]  # no temporary file left behind
     files[0].write_bytes(b"torn")                  # an unreadable entry is recomputed and replaced
-    third = derived_cache.cached("demo", (1.5,), compute)
+    third = derived_cache.cached("demo", (1.5,), compute, code=code)
     assert len(calls) == 2 and np.array_equal(third["x"], first["x"])
-    assert derived_cache.load("demo", derived_cache.fingerprint("demo", 1.5)) is not None
+    key = derived_cache.fingerprint("demo", derived_cache.code_digest(code), 1.5)
+    assert derived_cache.load("demo", key) is not None
+
+
+def test_entries_are_keyed_by_the_code_that_computes_them(cache_dir):
+    """The same inputs computed by other code are another entry; an entry's code digest
+    covers every source file of the subpackages it names, and only those."""
+    calls = []
+
+    def compute():
+        calls.append(1)
+        return {"x": np.ones(1)}
+
+    derived_cache.cached("demo", (3,), compute, code=derived_cache.PHYSICS_CODE)
+    derived_cache.cached("demo", (3,), compute, code=derived_cache.SYSTEM_CODE)
+    assert len(calls) == 2
+    assert derived_cache.code_digest(("physics",)) != derived_cache.code_digest(("physics", "layout.py"))
+    assert derived_cache.code_digest(("physics",)) == derived_cache.code_digest(("physics",))
+    with pytest.raises(ValueError, match="no such module"):
+        derived_cache.code_digest(("no_such_module.py",))
 
 
 def test_cache_off(cache_dir, monkeypatch):
     monkeypatch.setenv("EXUDYN_GEARBOX_CACHE", "off")
-    derived_cache.cached("demo", (2,), lambda: {"x": np.ones(2)})
+    derived_cache.cached("demo", (2,), lambda: {"x": np.ones(2)}, code=derived_cache.PHYSICS_CODE)
     assert not cache_dir.exists()
 
 

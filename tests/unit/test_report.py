@@ -1,5 +1,8 @@
 """The validation report's fast parts: refusing a non-empty folder, replacing a folder whole,
-the markdown renderer. The quick report build itself is in ``tests/report`` (marker ``report``)."""
+the markdown renderer, refusing --force into a folder the report did not write or the current
+folder, the folder's mode. The quick report build itself is in ``tests/report`` (marker ``report``)."""
+
+import os
 
 import pytest
 
@@ -102,3 +105,61 @@ def test_legacy_case_adapter(tmp_path):
     assert (result.id, result.verdict, result.summary, result.metrics) == ("old", "partly", "v = 7", {"v": 7})
     assert result.tables[0].header == ("a",) and result.tables[0].text_columns == (0,)
     assert case.render(ctx, {}, result)[0].file == "x.png"
+
+
+# --- the report folder (bad-input audit, issue 21): --force replaces only a report's folder ---
+def _fake_report(folder):
+    """A folder as a build leaves it: files, a subfolder, the marker listing them."""
+    from exudyn_gearbox.report import _write_marker
+
+    (folder / "docs").mkdir(parents=True)
+    (folder / "index.html").write_text("report")
+    (folder / "docs" / "model.html").write_text("doc")
+    _write_marker(folder)
+    return folder
+
+
+def test_force_refuses_a_folder_the_report_did_not_write(tmp_path):
+    out = tmp_path / "nonempty"
+    out.mkdir()
+    (out / "important.txt").write_text("keep")
+    with pytest.raises(GearboxError, match="is not a report folder"):
+        build_report("default", out_dir=out, quick=True, force=True)
+    assert [p.name for p in out.iterdir()] == ["important.txt"]
+
+
+def test_force_refuses_a_report_folder_with_files_of_the_user(tmp_path):
+    from exudyn_gearbox.report import check_report_folder
+
+    out = _fake_report(tmp_path / "report")
+    assert check_report_folder(out, force=True) == out  # only what the build wrote: replaced
+    (out / "docs" / "notes.txt").write_text("mine")
+    with pytest.raises(GearboxError, match=r"holds 1 entry the report did not write \(docs/notes.txt\)"):
+        check_report_folder(out, force=True)
+
+
+@pytest.mark.parametrize("given", [".", "..", "{cwd}"])
+def test_the_current_folder_is_refused_before_any_work(tmp_path, monkeypatch, capsys, given):
+    from exudyn_gearbox.cli import main
+
+    scratch = tmp_path / "scratch"
+    scratch.mkdir()
+    (scratch / "a.txt").write_text("x")
+    monkeypatch.chdir(scratch)
+    assert main(["report", "--quick", "--out", given.format(cwd=scratch), "--force"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "is the current folder or holds it" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["scratch"]
+    assert [p.name for p in scratch.iterdir()] == ["a.txt"]
+
+
+@pytest.mark.parametrize("umask, mode", [(0o077, 0o700), (0o022, 0o755)])
+def test_the_report_folder_follows_the_umask(tmp_path, umask, mode):
+    new = tmp_path / ".report.new"
+    new.mkdir()
+    old = os.umask(umask)
+    try:
+        _replace_dir(new, tmp_path / "report")
+    finally:
+        os.umask(old)
+    assert (tmp_path / "report").stat().st_mode & 0o777 == mode

@@ -17,13 +17,16 @@ import sys
 import time
 from pathlib import Path
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from exudyn_gearbox.outputs import OutputSpec
+from exudyn_gearbox.parameters.document import parameters_document
+from exudyn_gearbox.parameters.output_table import OutputSettings
 from exudyn_gearbox.simulation import simulate
 from exudyn_gearbox.sweep import SweepResult, compute_features, load_spec
-from exudyn_gearbox.results import json_default as _json_default
 
 ROOT = Path(__file__).resolve().parents[2]
 SPEC = """
@@ -127,8 +130,11 @@ def test_features_and_waveforms_equal_single_runs(killed_and_resumed):
         for ch in spec.channels:
             assert np.array_equal(stored[ch], full[ch][::every]), ch
             assert np.array_equal(ds[ch].sel(case=case.case_id).values, full[ch][::every])
-        # the full parameter set of the case, as JSON
-        assert stored.metadata["parameters"] == json.loads(json.dumps(case.params.to_dict(), default=_json_default))
+        # the complete parameter document of the case (with the sweep's outputs), as JSON; and
+        # the manifest's way to the same parameters
+        kept = replace(case.params, outputs=OutputSettings(channels=spec.channels, sample_rate=spec.sample_rate))
+        assert stored.metadata["parameters"] == json.loads(json.dumps(parameters_document(kept)))
+        assert result.parameters(case.case_id) == case.params
         assert stored.unit("a_r1") == "m/s^2"
 
 

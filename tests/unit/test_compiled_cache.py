@@ -1,0 +1,169 @@
+"""The compiled-code cache: its locator, keys by call graph, trust checks and honest times.
+
+See :mod:`exudyn_gearbox._compiled` and :mod:`exudyn_gearbox.cache_folders`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import io
+import os
+import subprocess
+import sys
+import tarfile
+import textwrap
+
+import pytest
+
+from exudyn_gearbox import _compiled
+from exudyn_gearbox.cache_folders import UnsafeCacheError, check_trusted, private_folder
+
+
+def test_locator_is_installed():
+    _compiled.activate()
+    from numba.core import caching
+
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+    names = [c.__name__ for c in impl._locator_classes]
+    assert _compiled.LOCATOR_INSTALLED is True
+    assert names[0] == "PackageCacheLocator", names
+
+
+def _write_modules(folder, callee_body: str, constant: float = 2.0, unrelated: str = "return 0.0"):
+    (folder / "kd_callee.py").write_text(textwrap.dedent(f"""
+        from exudyn_gearbox._compiled import njit
+        SCALE = {constant!r}
+
+        @njit
+        def callee(x):
+            {callee_body}
+
+        @njit
+        def unrelated(x):
+            {unrelated}
+        """))
+    (folder / "kd_caller.py").write_text(textwrap.dedent("""
+        from exudyn_gearbox._compiled import njit
+        import kd_callee
+
+        @njit
+        def caller(x):
+            return kd_callee.callee(x) + 1.0
+        """))
+
+
+def _caller_digest(folder) -> str:
+    for name in ("kd_caller", "kd_callee"):
+        sys.modules.pop(name, None)
+    importlib.invalidate_caches()
+    caller = importlib.import_module("kd_caller").caller
+    return _compiled.kernel_digest(_compiled._compiled_py_func(caller))
+
+
+def test_an_edit_of_a_compiled_callee_changes_its_callers_key(tmp_path, monkeypatch):
+    monkeypatch.syspath_prepend(str(tmp_path))
+    _write_modules(tmp_path, "return x * SCALE")
+    first = _caller_digest(tmp_path)
+    assert _caller_digest(tmp_path) == first  # a fresh import of the same code: the same key
+    _write_modules(tmp_path, "return x * SCALE", unrelated="return 1.0")
+    assert _caller_digest(tmp_path) == first  # another function of the module: not a callee
+    _write_modules(tmp_path, "return x * SCALE * 1.0")
+    assert _caller_digest(tmp_path) != first  # the callee's source
+    _write_modules(tmp_path, "return x * SCALE", constant=3.0)
+    assert _caller_digest(tmp_path) != first  # a constant global the callee freezes
+    for name in ("kd_caller", "kd_callee"):
+        sys.modules.pop(name, None)
+
+
+FRESH_CACHE = r"""
+import sys
+from exudyn_gearbox import _compiled
+seen = []
+_compiled.set_compile_notice(lambda: seen.append(1))
+from exudyn_gearbox.physics.coupling import coupling_kernel
+coupling_kernel(0.0, 0.0, 0.0, 0.0, 1e-6, 0.0, 1e-6, 0.0, 0.1, 0.2, False)
+print(_compiled.compilations(), len(seen), _compiled.compile_seconds() > 0)
+"""
+
+
+def test_compile_time_and_notice_are_measured(tmp_path):
+    """An empty cache compiles (notice once, time counted); a second process loads instead."""
+    env = dict(os.environ, EXUDYN_GEARBOX_CACHE_DIR=str(tmp_path / "cache"))
+    first = subprocess.run([sys.executable, "-c", FRESH_CACHE], env=env, capture_output=True, text=True)
+    assert first.returncode == 0, first.stderr
+    misses, notices, timed = first.stdout.split()
+    assert int(misses) >= 1 and notices == "1" and timed == "True"
+    second = subprocess.run([sys.executable, "-c", FRESH_CACHE], env=env, capture_output=True, text=True)
+    assert second.returncode == 0, second.stderr
+    assert second.stdout.split() == ["0", "0", "True"]  # loaded from the cache: no compilation
+    assert oct((tmp_path / "cache").stat().st_mode & 0o777) == "0o700"
+
+
+def test_group_writable_cache_folder_is_refused(tmp_path, monkeypatch):
+    home = tmp_path / "cache"
+    home.mkdir()
+    home.chmod(0o775)
+    monkeypatch.setenv("EXUDYN_GEARBOX_CACHE_DIR", str(home))
+    with pytest.raises(UnsafeCacheError, match="group or others can write it"):
+        private_folder(home / "compiled")
+
+
+def test_private_folders_ignore_the_umask(tmp_path, monkeypatch):
+    monkeypatch.setenv("EXUDYN_GEARBOX_CACHE_DIR", str(tmp_path / "home"))
+    old = os.umask(0)
+    try:
+        made = private_folder(tmp_path / "home" / "a" / "b")
+    finally:
+        os.umask(old)
+    for folder in (tmp_path / "home", tmp_path / "home" / "a", made):
+        assert folder.stat().st_mode & 0o777 == 0o700
+
+
+@pytest.mark.skipif(os.getuid() != 0, reason="needs root to give a file to another user")
+def test_a_file_of_another_user_is_refused(tmp_path):
+    folder = tmp_path / "entries"
+    folder.mkdir(mode=0o700)
+    planted = folder / "kernel.nbc"
+    planted.write_bytes(b"x")
+    os.chown(planted, 65534, 65534)
+    with pytest.raises(UnsafeCacheError, match="owned by user id 65534"):
+        check_trusted(folder, entries=True)
+
+
+def _tar(files: dict[str, bytes]) -> bytes:
+    buf = io.BytesIO()
+    with tarfile.open(fileobj=buf, mode="w:gz") as tar:
+        for name, data in files.items():
+            info = tarfile.TarInfo(name)
+            info.size = len(data)
+            tar.addfile(info, io.BytesIO(data))
+    return buf.getvalue()
+
+
+def test_a_shipped_file_is_unpacked_only_with_its_digest(tmp_path, monkeypatch):
+    from exudyn_gearbox.sweep.engine import install_cache
+
+    monkeypatch.setenv("EXUDYN_GEARBOX_CACHE_DIR", str(tmp_path / "worker"))
+    good, planted, forged = b"compiled code", b"planted code", b"forged code"
+    blob = _tar({"a/good.nbc": good, "a/planted.nbc": planted, "a/forged.nbc": forged})
+    digests = {"a/good.nbc": hashlib.sha256(good).hexdigest(),
+               "a/forged.nbc": hashlib.sha256(b"what the client wrote").hexdigest()}
+    assert install_cache(blob, digests) == 1
+    root = _compiled.cache_root()
+    assert (root / "a" / "good.nbc").read_bytes() == good
+    assert not (root / "a" / "planted.nbc").exists()  # no digest sent: not unpacked
+    assert not (root / "a" / "forged.nbc").exists()   # another digest: not unpacked
+
+
+def test_pack_and_install_round_trip(tmp_path, monkeypatch):
+    from exudyn_gearbox.sweep.engine import install_cache, pack_cache
+
+    monkeypatch.setenv("EXUDYN_GEARBOX_CACHE_DIR", str(tmp_path / "client"))
+    root = private_folder(_compiled.cache_root() / "sub")
+    (root / "f.nbi").write_bytes(b"index")
+    blob, digests = pack_cache()
+    assert digests == {"sub/f.nbi": hashlib.sha256(b"index").hexdigest()}
+    monkeypatch.setenv("EXUDYN_GEARBOX_CACHE_DIR", str(tmp_path / "worker"))
+    assert install_cache(blob, digests) == 1
+    assert (_compiled.cache_root() / "sub" / "f.nbi").read_bytes() == b"index"
