@@ -276,6 +276,7 @@ def simulation_summary(result, transient: float | None = None, n_peaks: int = 10
     t_start = default_transient(float(result.time[-1])) if transient is None else transient
     spec = result.spectrum("a_r1", t_start=t_start)
     contact = contact_statistics(result, t_start)
+    unresolved = mesh_unresolved_line(spec.resolution, meta.get("mesh_frequency_hz"))
     return {
         "parameter_set": meta.get("parameter_set"),
         "backend": meta.get("backend"),
@@ -293,7 +294,8 @@ def simulation_summary(result, transient: float | None = None, n_peaks: int = 10
         "mean": {name: float(result.after(t_start)[name].mean()) for name in SUMMARY_MEAN},
         "units": {name: result.unit(name) for name in dict.fromkeys(SUMMARY_RMS + SUMMARY_MEAN)},
         "frequency_resolution_hz": spec.resolution,
-        "peaks": spec.peaks(n_peaks),
+        "peaks": [] if unresolved else spec.peaks(n_peaks),
+        "peaks_note": unresolved,
         "bearing_frequencies_hz": meta.get("bearing_frequencies_hz"),
         **contact,
         "warnings": contact_warnings(contact),
@@ -362,13 +364,12 @@ def _print_simulation_text(summary: dict) -> None:
           f"{r['misalignment']:.4g} {u['misalignment']}; mean mesh stiffness {mean['mesh_stiffness']:.4g} "
           f"{u['mesh_stiffness']}, mean mesh force {mean['mesh_force']:.4g} {u['mesh_force']}")
     df = summary["frequency_resolution_hz"]
-    too_short = mesh_unresolved_line(df, summary["mesh_frequency_hz"])
-    if too_short:
-        print(too_short)
+    if summary.get("peaks_note"):
+        print(summary["peaks_note"])
     else:
         print(f"largest spectral peaks of a_r1 (frequency resolution {df:.3g} Hz; a line lies within "
               f"half a bin of its peak):")
-    for p in () if too_short else summary["peaks"]:
+    for p in summary["peaks"]:
         print(peak_line(p, df, summary["input_speed_hz"], summary["mesh_frequency_hz"]))
     if summary.get("teeth_apart_fraction") is not None:
         print(f"tooth contact after the transient: teeth apart {100 * summary['teeth_apart_fraction']:.3g} % "
@@ -400,6 +401,12 @@ def _check_simulate_args(args, params) -> None:
         raise GearboxError(
             f"--transient {args.transient!r}: must be in [0, {params.solver.t_end:.6g}) s, shorter than the run"
         )
+    every = ((params.solver.backend_options or {}).get(args.backend) or {}).get("store_every")
+    if every not in (None, 1):  # the summary is computed from every step (README)
+        rate = f"{1.0 / (every * params.solver.dt):.12g}" if isinstance(every, int) and every > 0 else "RATE"
+        raise GearboxError(
+            f"solver.{args.backend}.store_every = {every!r}: simulate keeps every step for its summary; "
+            f"to keep one step in {every} in the file, give --out FILE --sample-rate {rate} instead")
 
 
 class _KeptOutputs:
@@ -441,11 +448,14 @@ EXPLICIT_METHODS = ("rk4", "rk4-aligned")
 
 def _require_stable(system, settings) -> None:
     """Refuse an explicit run that cannot be stable, once for the probe and the run (both
-    then run with the backends' own check switched off: it costs about a second)."""
-    if settings.method in EXPLICIT_METHODS:
-        from exudyn_gearbox.model.stability import require_explicit_stable
+    then run with the backends' own check switched off: it costs about a second); an implicit
+    one that would leave the force models' range from its start."""
+    from exudyn_gearbox.model.stability import require_explicit_stable, require_start_in_range
 
+    if settings.method in EXPLICIT_METHODS:
         require_explicit_stable(system, settings.dt)
+    else:
+        require_start_in_range(system)
 
 
 def cmd_simulate(args) -> int:
@@ -767,7 +777,7 @@ def _add_info(sub) -> None:
                    help="also write the nominal mesh-stiffness curve over one mesh period (phase, pinion angle, "
                         "k, pairs in contact, zone) to this .csv file")
     p.add_argument("--mesh-samples", type=_sample_count, default=1000,
-                   help="samples of the mesh period in --mesh-stiffness (>= 2, default 1000)")
+                   help="samples of the mesh period in --mesh-stiffness (2 ... 1e6, default 1000)")
     p.add_argument("--force", action="store_true", help="overwrite the --mesh-stiffness file if it exists")
     p.add_argument("--channels", action="store_true",
                    help="also list the output channels of the model with their units")

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.model.system import build_system, input_torque
 from exudyn_gearbox.parameters import GearboxParameters
 from exudyn_gearbox.physics.iso6336 import iso6336_stiffness
@@ -125,6 +126,11 @@ def _tooth_contact(params: GearboxParameters) -> dict:
 ZONE_NAMES = {1: "single", 2: "double", 3: "triple"}
 """Name of the contact zone by the number of tooth pairs in contact."""
 
+MAX_MESH_SAMPLES = 1_000_000
+"""Most samples of one mesh period in the mesh-stiffness CSV [-] (about 50 MB)."""
+CSV_ROW_BYTES = 50
+"""Approximate length of one CSV row of :func:`mesh_stiffness_csv` [bytes]."""
+
 
 def mesh_stiffness_curve(table, teeth_pinion: int, samples: int = 1000) -> dict:
     """The nominal mesh-stiffness curve (Delta a = 0, theta = 0) over one mesh period.
@@ -143,7 +149,15 @@ def mesh_stiffness_curve(table, teeth_pinion: int, samples: int = 1000) -> dict:
     dict
         ``mesh_phase`` [-], ``pinion_angle`` [rad] (rotation from phase 0, 2 pi phase / z1),
         ``k`` [N/m], ``pairs`` (tooth pairs in contact) [-].
+
+    Raises :class:`~exudyn_gearbox.errors.ParameterError` for ``samples`` outside
+    [2, :data:`MAX_MESH_SAMPLES`].
     """
+    if not 2 <= samples <= MAX_MESH_SAMPLES:
+        raise ParameterError(f"mesh-stiffness samples = {samples} (--mesh-samples): must be in "
+                             f"[2, {MAX_MESH_SAMPLES:.0e}] (the CSV takes about {CSV_ROW_BYTES} bytes a "
+                             "sample; 1000 resolve the curve's steps "
+                             "to 0.1 % of the mesh period)")
     phase = np.arange(samples) / samples
     return {
         "mesh_phase": phase,

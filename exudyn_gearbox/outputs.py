@@ -10,6 +10,7 @@ type, with the units and descriptions of the channel registry in its metadata.
 from __future__ import annotations
 
 import difflib
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -88,7 +89,27 @@ def resolve(spec: OutputSpec | None, system, dt: float) -> ResolvedOutputs:
             raise ParameterError(f"channel {unknown[0]!r} does not exist{hint} "
                                  "(exudyn-gearbox info --channels lists them)")
         channels = tuple(registry[n] for n in dict.fromkeys(spec.channels))
-    return ResolvedOutputs(channels, store_every(spec.sample_rate, dt), spec)
+    every = store_every(spec.sample_rate, dt)
+    check_sample_count(spec.sample_rate, system.params.solver.t_end)
+    return ResolvedOutputs(channels, every, spec)
+
+
+MIN_SAMPLES = 16
+"""Fewest samples a sample rate may keep of a run [-]: the fewest a spectrum of the file takes
+(:func:`exudyn_gearbox.signal.amplitude_spectrum`; a rate below 1 / t_end kept a single one)."""
+
+
+def check_sample_count(sample_rate: float | None, t_end: float) -> None:
+    """Refuse a ``sample_rate`` [Hz] that keeps fewer than :data:`MIN_SAMPLES` samples of a run
+    of ``t_end`` [s] (samples at t = 0, 1/rate, ... <= t_end); None keeps every step."""
+    if sample_rate is None:
+        return
+    samples = math.floor(t_end * sample_rate * (1.0 + 1e-9)) + 1
+    if samples < MIN_SAMPLES:
+        raise ParameterError(
+            f"sample rate = {sample_rate:g} Hz: keeps {samples} sample{'s' if samples > 1 else ''} of the "
+            f"{t_end:g} s run, at least {MIN_SAMPLES} are needed (a rate >= {(MIN_SAMPLES - 1) / t_end:g} Hz, "
+            "or a longer run)")
 
 
 def store_every(sample_rate: float | None, dt: float) -> int:

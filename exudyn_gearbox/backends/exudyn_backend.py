@@ -73,6 +73,7 @@ from exudyn.itemInterface import (
 from exudyn_gearbox._compiled import compile_seconds
 from exudyn_gearbox.backends import REGISTRY, backends_with_method
 from exudyn_gearbox.errors import ParameterError, SimulationUnstable
+from exudyn_gearbox.model.kernel import force_plan, kernel_kinds
 from exudyn_gearbox.model.kernel_templates import (
     EXUDYN_INT_HEADER,
     STATUS_DIVERGED as _STATUS_DIVERGED,
@@ -313,14 +314,15 @@ class ExudynGearbox:
         else:
             self._force_objects = []
             index = system.dofs.index
-            for k, term in enumerate(system.terms):
+            for term in system.terms:
                 nodes = {self.node[d] for d in term.dofs}
                 dof_list = sorted((d for d in all_dofs if self.node[d] in nodes), key=index)
                 position = {d: p for p, d in enumerate(dof_list)}
                 local_idx = np.array([position[d] for d in term.dofs], dtype=np.int64)
+                plan = force_plan((term,), kernel_kinds(system.terms))  # its own one-term plan
+                term_index = np.concatenate([plan, local_idx])
                 self._force_objects.append(self._force_object(
-                    term.name, dof_list, local_idx, term.data, len(term.aux),
-                    getattr(kernel_module, f"exudyn_force_{k}")))
+                    term.name, dof_list, term_index, term.data, len(term.aux), kernel_module.exudyn_force))
             sensor_object = self._add_object_over(all_dofs, "state")
         for key, variable in (("q", exu.OutputVariableType.Coordinates),
                               ("v", exu.OutputVariableType.Coordinates_t),

@@ -39,8 +39,9 @@ def coupled_blocks(matrix: np.ndarray) -> np.ndarray:
     """Block number (n,) of each row of a square matrix: rows i and j are in one block iff a
     chain of nonzero entries links them (the connected components of its sparsity graph).
 
-    A breadth-first search over the nonzeros, O(n + nnz) (it replaced a repeated dense boolean
-    matrix product, O(n^3) per step and up to n steps, that took minutes for a few thousand DOFs).
+    One scan of the dense matrix, O(n^2), then a depth-first search over its nonzeros, O(nnz)
+    (it replaced a repeated dense integer matrix product, O(n^3) per step and up to n steps,
+    that took minutes for a few thousand DOFs).
     """
     n = matrix.shape[0]
     rows, cols = np.nonzero((matrix != 0.0) | (matrix.T != 0.0))

@@ -1,20 +1,33 @@
-"""The fused compiled kernel of a system's force terms, generated as a module file.
+"""The compiled kernel of a system's force terms: one module per set of term kinds.
 
-For a list of force terms this writes one Python module that defines
+The force terms of a system reach the compiled code as data: the index array ``idx``
+(:attr:`GearboxSystem.force_index`) starts with a *plan* (:func:`force_plan`; layout in
+:mod:`~exudyn_gearbox.model.kernel_templates`, ``PLAN_*``) giving, per term, the code of its
+kernel and its offsets into ``data``, ``idx`` and ``aux``, and which terms carry the contact
+mask, the state switches and a time-switched zone. The module generated here dispatches on
+those codes. Its source depends only on the *kinds* of term it can call: the built-in kinds
+(:data:`BUILTIN`: healthy and defective bearing contact, the mesh, the constant mesh, with
+their mask, zone and switch kernels) always, and the kernels of a user's own terms after them.
+So every topology of built-in components (any number of bearings and meshes, any data sizes,
+the paper set, beam shafts, faults, errors, cage slip at any speed) uses one module, compiled
+once per installation (numba, CPU), and a user's term adds one module per set of user kinds.
+
+The module defines
 
 * ``nonlinear_forces(t, q, v, data, idx, out, aux, mask)``: every term's kernel called in
-  turn with its data, index and aux offsets written in as constants;
+  plan order with its offsets;
 * ``contact_mask_at(t, q, data, idx)``: the tooth-contact set of the term that has one (0
-  when none has), with the time-switched zone of each term that has a ``zone_kernel`` (a
-  spall) in the bits from ``kernel_templates.ZONE_SHIFT`` on (at most five such terms; a
-  further one is not frozen by rk4-aligned);
+  when none has), with the time-switched zone of each term that has a zone in the bits from
+  ``kernel_templates.ZONE_SHIFT`` on (at most five such terms; a further one is not frozen by
+  rk4-aligned);
 * ``switch_state_at(t, q, v, data, idx, mask)``: the state-dependent switch code of the term
-  that has a ``switch_kernel`` (0 when none has), for rk4-aligned's event location;
-* ``N_AUX``, ``TERMS``, ``AUX_NAMES``;
+  that has a switch kernel (0 when none has), for rk4-aligned's event location;
 * the loops of :mod:`~exudyn_gearbox.model.kernel_templates` (accelerations, RK4, the Exudyn
-  user-function body), compiled against these;
-* ``term_<k>`` and ``exudyn_force_<k>``: term k alone, for an Exudyn build with one object
-  per connector.
+  user-function body), compiled against these.
+
+:func:`load_kernel` returns a :class:`SystemKernel`: the module's functions with the
+topology's ``N_AUX``, ``AUX_NAMES`` and ``TERMS``. An Exudyn build with one object per term
+runs ``exudyn_force`` on each term's own one-term plan (:func:`force_plan` of that term).
 
 numba cannot cache functions made by ``exec`` or closures, so the module is written to the
 package's cache folder (:func:`exudyn_gearbox._compiled.generated_folder`, mode 0700, checked
@@ -22,8 +35,8 @@ by :func:`~exudyn_gearbox.cache_folders.check_trusted`), under a name made of a 
 source, atomically, and imported from there once its text equals the source this process made.
 numba's cache of its functions is keyed by their call graphs
 (:func:`~exudyn_gearbox._compiled.kernel_digest`), so an edit of a package kernel the module
-calls recompiles it. A second process with the same topology finds the file and numba's cache beside
-it, and compiles nothing.
+calls recompiles it. A second process finds the file and numba's cache beside it, and
+compiles nothing.
 """
 
 from __future__ import annotations
@@ -35,12 +48,28 @@ import sys
 import textwrap
 from pathlib import Path
 
+import numpy as np
+
 from exudyn_gearbox._compiled import PACKAGE_ROOT, activate, generated_folder
 from exudyn_gearbox.cache_folders import check_trusted, private_folder
 from exudyn_gearbox.files import write_text_atomically
-from exudyn_gearbox.model import kernel_templates
+from exudyn_gearbox.model import kernel_templates as kt
 
 _LOADED: dict[str, object] = {}
+
+ROLES = ("kernel", "mask_kernel", "zone_kernel", "switch_kernel")
+"""The kernels a force term names (:class:`~exudyn_gearbox.model.components.ForceTerm`)."""
+BUILTIN: dict[str, tuple[str, ...]] = {
+    "kernel": ("exudyn_gearbox.model.forces:bearing_contact_term",
+               "exudyn_gearbox.model.defect_forces:defective_bearing_contact_term",
+               "exudyn_gearbox.model.forces:mesh_term",
+               "exudyn_gearbox.model.forces:constant_mesh_term"),
+    "mask_kernel": ("exudyn_gearbox.model.forces:mesh_contact_mask",),
+    "zone_kernel": ("exudyn_gearbox.model.defect_forces:defect_zone_mask",),
+    "switch_kernel": ("exudyn_gearbox.model.forces:mesh_switch_code",),
+}
+"""The built-in kernels of each role, in code order: every generated module can call them."""
+_ALIAS = {"kernel": "force", "mask_kernel": "mask", "zone_kernel": "zone", "switch_kernel": "switch"}
 
 
 def _split(path: str) -> tuple[str, str]:
@@ -50,103 +79,133 @@ def _split(path: str) -> tuple[str, str]:
     return module, function
 
 
-def kernel_source(terms) -> str:
-    """Source text of the generated module for ``terms`` (sequence of ForceTerm)."""
-    imports: dict[str, set[str]] = {}
-    calls, aux_names = [], []
-    d0 = i0 = a0 = 0
-    mask_call = "    return 0"
-    switch_call = "    return 0"
-    zone_calls = []
-    for t in terms:
-        module, function = _split(t.kernel)
-        imports.setdefault(module, set()).add(function)
-        term_mask = "mask"
-        zone_shift = kernel_templates.ZONE_SHIFT + kernel_templates.ZONE_BITS * len(zone_calls)
-        if t.zone_kernel is not None and zone_shift + kernel_templates.ZONE_BITS <= 63:
-            z_module, z_function = _split(t.zone_kernel)
-            imports.setdefault(z_module, set()).add(z_function)
-            zone_calls.append(f"    m |= {z_function}(t, q, data, {d0}, idx, {i0}) << {zone_shift}"
-                              f"  # {t.name}")
-            term_mask = f"zone_bits(mask, {zone_shift})"
-        calls.append(f"    {function}(t, q, v, data, {d0}, idx, {i0}, out, aux, {a0}, {term_mask})"
-                     f"  # {t.name}")
+def kernel_kinds(terms) -> dict[str, tuple[str, ...]]:
+    """The kernels of each role a module for ``terms`` dispatches over: the built-in ones,
+    then those of the terms that are not built in (sorted), each once. Its index is the code."""
+    kinds = {}
+    for role in ROLES:
+        own = sorted({getattr(t, role) for t in terms} - set(BUILTIN[role]) - {None})
+        for path in own:
+            _split(path)
+        kinds[role] = BUILTIN[role] + tuple(own)
+    return kinds
+
+
+def force_plan(terms, kinds: dict | None = None) -> np.ndarray:
+    """The plan of ``terms`` (int64): the header and one row per term (``kernel_templates``,
+    ``PLAN_*``), with the terms' data, index and aux blocks packed in order after one
+    another and their index blocks after the plan. Prepend it to the terms' DOF indices.
+
+    ``kinds``: the codes of the module that will run it (default: ``kernel_kinds(terms)``);
+    a plan of some of a system's terms passes the system's, ``kernel_kinds(system.terms)``."""
+    kinds = kernel_kinds(terms) if kinds is None else kinds
+    n = len(terms)
+    plan = np.full(kt.PLAN_HEADER + kt.PLAN_WIDTH * n, -1, dtype=np.int64)
+    plan[kt.PLAN_N_TERMS] = n
+    plan[kt.PLAN_N_AUX] = sum(len(t.aux) for t in terms)
+    d0, i0, a0, zones = 0, plan.size, 0, 0
+    for k, t in enumerate(terms):
+        row = kt.PLAN_HEADER + kt.PLAN_WIDTH * k
+        plan[row:row + 4] = (kinds["kernel"].index(t.kernel), d0, i0, a0)
+        shift = kt.ZONE_SHIFT + kt.ZONE_BITS * zones
+        if t.zone_kernel is not None and shift + kt.ZONE_BITS <= 63:
+            plan[row + 4:row + 6] = (kinds["zone_kernel"].index(t.zone_kernel), shift)
+            zones += 1
         if t.mask_kernel is not None:
-            m_module, m_function = _split(t.mask_kernel)
-            imports.setdefault(m_module, set()).add(m_function)
-            mask_call = f"    return {m_function}(t, q, data, {d0}, idx, {i0})  # {t.name}"
+            plan[kt.PLAN_MASK_CODE:kt.PLAN_MASK_TERM + 1] = (kinds["mask_kernel"].index(t.mask_kernel), k)
         if t.switch_kernel is not None:
-            s_module, s_function = _split(t.switch_kernel)
-            imports.setdefault(s_module, set()).add(s_function)
-            switch_call = f"    return {s_function}(t, q, v, data, {d0}, idx, {i0}, mask)  # {t.name}"
-        aux_names.extend(ch.key for ch in t.aux)
+            plan[kt.PLAN_SWITCH_CODE:kt.PLAN_SWITCH_TERM + 1] = (kinds["switch_kernel"].index(t.switch_kernel), k)
         d0 += t.layout.size
         i0 += len(t.dofs)
         a0 += len(t.aux)
+    return plan
+
+
+def _dispatch(role: str, kinds, call: str, indent: str, result: str = "", suffix: str = "") -> list[str]:
+    """``if code == 0: ... elif code == 1: ...`` over the kernels of ``role``; ``call`` is the
+    argument list, ``result`` and ``suffix`` what precede and follow the call."""
+    lines = []
+    for code, path in enumerate(kinds[role]):
+        keyword = "if" if code == 0 else "elif"
+        lines += [f"{indent}{keyword} code == {code}:  # {path}",
+                  f"{indent}    {result}{_ALIAS[role]}_{code}({call}){suffix}"]
+    return lines
+
+
+def kernel_source(terms) -> str:
+    """Source text of the generated module for the kinds of ``terms`` (sequence of ForceTerm)."""
+    kinds = kernel_kinds(terms)
+    imports: dict[str, list[str]] = {}
+    for role in ROLES:
+        for code, path in enumerate(kinds[role]):
+            module, function = _split(path)
+            imports.setdefault(module, []).append(f"{function} as {_ALIAS[role]}_{code}")
+    row = "PLAN_HEADER + PLAN_WIDTH * "
     lines = [
-        '"""Generated by exudyn_gearbox.model.kernel: the fused force kernel of one topology.',
+        '"""Generated by exudyn_gearbox.model.kernel: the force kernel of one set of term kinds.',
         "",
-        "Do not edit: regenerated whenever the templates or the force terms change.",
+        "Do not edit: regenerated whenever the templates or the kinds of force term change.",
         '"""',
         "import math",
         "",
         "import numpy as np",
         "",
         "from exudyn_gearbox._compiled import njit",
-        f"from exudyn_gearbox.model.kernel_templates import {', '.join(kernel_templates.CONSTANTS)}",
+        f"from exudyn_gearbox.model.kernel_templates import {', '.join(kt.CONSTANTS)}",
     ]
     lines += [f"# {m}: {digest}" for m, digest in _foreign_sources(imports)]
-    lines += [f"from {m} import {', '.join(sorted(f))}" for m, f in sorted(imports.items())]
+    lines += [f"from {m} import {', '.join(f)}" for m, f in sorted(imports.items())]
     lines += [
         "",
-        f"TERMS = {tuple(t.name for t in terms)!r}",
-        f"AUX_NAMES = {tuple(aux_names)!r}",
-        f"N_AUX = {len(aux_names)}",
         "",
-        "",
-        '@njit(inline="always")',
+        "@njit",
         "def nonlinear_forces(t, q, v, data, idx, out, aux, mask):",
-        '    """Add every force term at (t, q, v) to ``out`` and fill ``aux``."""',
-        *(calls or ["    pass"]),
+        '    """Add every force term of the plan at (t, q, v) to ``out`` and fill ``aux``."""',
+        "    for k in range(idx[PLAN_N_TERMS]):",
+        f"        row = {row}k",
+        "        code = idx[row]",
+        "        d0 = idx[row + 1]",
+        "        i0 = idx[row + 2]",
+        "        a0 = idx[row + 3]",
+        "        term_mask = mask if idx[row + 5] < 0 else zone_bits(mask, idx[row + 5])",
+        *_dispatch("kernel", kinds, "t, q, v, data, d0, idx, i0, out, aux, a0, term_mask", "        "),
         "",
         "",
         "@njit",
         "def contact_mask_at(t, q, data, idx):",
         '    """Tooth-contact set at (t, q) (0: no mesh term), and the terms\' time-switched zones."""',
-        *([mask_call] if not zone_calls else
-          [mask_call.replace("    return ", "    m = ", 1), "    if m < 0:", "        return m",
-           *zone_calls, "    return m"]),
+        "    m = 0",
+        "    code = idx[PLAN_MASK_CODE]",
+        "    if code >= 0:",
+        f"        row = {row}idx[PLAN_MASK_TERM]",
+        *_dispatch("mask_kernel", kinds, "t, q, data, idx[row + 1], idx, idx[row + 2]", "        ", "m = "),
+        "        if m < 0:",
+        "            return m",
+        "    for k in range(idx[PLAN_N_TERMS]):",
+        f"        row = {row}k",
+        "        shift = idx[row + 5]",
+        "        if shift >= 0:",
+        "            code = idx[row + 4]",
+        *_dispatch("zone_kernel", kinds, "t, q, data, idx[row + 1], idx, idx[row + 2]", "            ",
+                   "m |= ", " << shift"),
+        "    return m",
         "",
         "",
         "@njit",
         "def switch_state_at(t, q, v, data, idx, mask):",
         '    """State-dependent switch code at (t, q, v) with the contact set ``mask`` (0: none)."""',
-        switch_call,
+        "    code = idx[PLAN_SWITCH_CODE]",
+        "    if code < 0:",
+        "        return 0",
+        f"    row = {row}idx[PLAN_SWITCH_TERM]",
+        *_dispatch("switch_kernel", kinds, "t, q, v, data, idx[row + 1], idx, idx[row + 2], mask", "    ",
+                   "return "),
+        "    return 0",
     ]
-    for function in kernel_templates.TEMPLATES:
-        decorator = '@njit(inline="always")' if function.__name__ in kernel_templates.INLINED else "@njit"
+    for function in kt.TEMPLATES:
+        decorator = '@njit(inline="always")' if function.__name__ in kt.INLINED else "@njit"
         lines += ["", "", decorator, textwrap.dedent(inspect.getsource(function)).rstrip()]
-    lines += _single_term_functions(terms)
     return "\n".join(lines) + "\n"
-
-
-def _single_term_functions(terms) -> list[str]:
-    """``term_<k>`` (one term, its data and indices from offset 0) and ``exudyn_force_<k>``
-    (the Exudyn user-function body over that term alone) for each term k: what a build with
-    one Exudyn object per connector calls."""
-    template = textwrap.dedent(inspect.getsource(kernel_templates.exudyn_force)).rstrip()
-    lines = []
-    for k, t in enumerate(terms):
-        _, function = _split(t.kernel)
-        lines += ["", "", "@njit", f"def term_{k}(t, q, v, data, idx, out, aux, mask):",
-                  f'    """Force term {t.name!r} alone."""',
-                  f"    {function}(t, q, v, data, 0, idx, 0, out, aux, 0, mask)"]
-        body = template.replace("def exudyn_force(", f"def exudyn_force_{k}(", 1)
-        body = body.replace("nonlinear_forces(t, qd, vd,", f"term_{k}(t, qd, vd,", 1)
-        if body.count(f"term_{k}(") != 1:  # pragma: no cover - guards an edit of the template
-            raise RuntimeError("kernel_templates.exudyn_force no longer calls nonlinear_forces once")
-        lines += ["", "", "@njit", body]
-    return lines
 
 
 def _foreign_sources(imports) -> list[tuple[str, str]]:
@@ -162,8 +221,27 @@ def _foreign_sources(imports) -> list[tuple[str, str]]:
     return out
 
 
-def load_kernel(terms):
-    """The generated kernel module for ``terms``, written and imported once per process."""
+class SystemKernel:
+    """The compiled functions of the module for a system's term kinds, with that system's
+    ``N_AUX`` (number of auxiliary outputs), ``AUX_NAMES`` and ``TERMS`` (term names).
+
+    Every other attribute is the module's (``acceleration``, ``rk4_chunk``, ``exudyn_force``,
+    ...): they take the system's ``data`` and ``idx`` (plan first) as arguments."""
+
+    def __init__(self, module, terms):
+        self.module = module
+        self.TERMS = tuple(t.name for t in terms)
+        self.AUX_NAMES = tuple(ch.key for t in terms for ch in t.aux)
+        self.N_AUX = len(self.AUX_NAMES)
+
+    def __getattr__(self, name):
+        if name == "module":
+            raise AttributeError(name)
+        return getattr(self.module, name)
+
+
+def load_module(terms):
+    """The generated module for the kinds of ``terms``, written and imported once per process."""
     source = kernel_source(terms)
     digest = hashlib.sha1(source.encode()).hexdigest()[:16]
     if digest in _LOADED:
@@ -181,3 +259,8 @@ def load_kernel(terms):
     spec.loader.exec_module(module)
     _LOADED[digest] = module
     return module
+
+
+def load_kernel(terms) -> SystemKernel:
+    """The compiled kernel of ``terms``: :func:`load_module` with the terms' names and aux."""
+    return SystemKernel(load_module(terms), terms)

@@ -72,7 +72,21 @@ MAX_EVENTS_PER_STEP = 16
 """State events located per step at most; the rest of a step with more (chattering) is taken
 with the switch states of its sub-step starts, unlocated."""
 
-CONSTANTS = tuple(name for name in list(globals()) if name.startswith("_X_")) + (
+# --- the plan: a system's force terms as data, at the head of the index array ---------------
+PLAN_N_TERMS = 0      # number of force terms
+PLAN_N_AUX = 1        # number of auxiliary outputs of all terms
+PLAN_MASK_CODE = 2    # code of the contact-mask kernel (-1: none), and the term that has it
+PLAN_MASK_TERM = 3
+PLAN_SWITCH_CODE = 4  # code of the switch-state kernel (-1: none), and the term that has it
+PLAN_SWITCH_TERM = 5
+PLAN_HEADER = 6
+PLAN_WIDTH = 6        # per term: force code, d0, i0, a0, zone code, zone shift (-1: none)
+"""``idx`` starts with the plan (:func:`exudyn_gearbox.model.kernel.force_plan`): the header
+above, then one row of PLAN_WIDTH integers per term. ``i0`` counts from the start of ``idx``
+(the plan included). The generated dispatchers read it, so one compiled module serves every
+topology made of the same kinds of term."""
+
+CONSTANTS = tuple(name for name in list(globals()) if name.startswith("_X_") or name.startswith("PLAN_")) + (
     "STATUS_OK", "STATUS_DIVERGED", "STATUS_PROGRESS", "ZONE_SHIFT", "ZONE_BITS",
     "EVENT_TOLERANCE", "MAX_EVENTS_PER_STEP")
 """Module constants the templates use (imported by the generated module)."""
@@ -151,24 +165,25 @@ def next_contact_change(ta, tb, q, data, idx):
 def rk4_substep(t, h, q, v, lin, data, idx, mask, acc0, aux, work):
     """One classical RK4 step of size h from (t, q, v), acc0 = a(t, q, v) given; updates q, v.
 
-    ``work`` is a (9, n) scratch array (stage states and accelerations).
+    ``work`` is a (9, n) scratch array: stage s (0, 1, 2) keeps its state and acceleration in
+    rows 3 s, 3 s + 1, 3 s + 2 (q2, v2, a2, q3, v3, a3, q4, v4, a4). The three stages are one
+    loop with one call site of :func:`stage_acceleration`, so that inlining it makes one copy
+    of the force kernel, not three (compile time and memory; the operations are those of three
+    written-out stages, in the same order).
     """
     n = q.shape[0]
-    q2, v2, a2, q3, v3, a3, q4, v4, a4 = (work[0], work[1], work[2], work[3], work[4], work[5],
-                                          work[6], work[7], work[8])
     h2 = 0.5 * h
-    for i in range(n):
-        q2[i] = q[i] + h2 * v[i]
-        v2[i] = v[i] + h2 * acc0[i]
-    stage_acceleration(t + h2, q2, v2, lin, data, idx, mask, a2, aux)
-    for i in range(n):
-        q3[i] = q[i] + h2 * v2[i]
-        v3[i] = v[i] + h2 * a2[i]
-    stage_acceleration(t + h2, q3, v3, lin, data, idx, mask, a3, aux)
-    for i in range(n):
-        q4[i] = q[i] + h * v3[i]
-        v4[i] = v[i] + h * a3[i]
-    stage_acceleration(t + h, q4, v4, lin, data, idx, mask, a4, aux)
+    for s in range(3):
+        c = h if s == 2 else h2
+        vp = v if s == 0 else work[3 * s - 2]
+        ap = acc0 if s == 0 else work[3 * s - 1]
+        qs = work[3 * s]
+        vs = work[3 * s + 1]
+        for i in range(n):
+            qs[i] = q[i] + c * vp[i]
+            vs[i] = v[i] + c * ap[i]
+        stage_acceleration(t + c, qs, vs, lin, data, idx, mask, work[3 * s + 2], aux)
+    v2, a2, v3, a3, v4, a4 = work[1], work[2], work[4], work[5], work[7], work[8]
     h6 = h / 6.0
     for i in range(n):
         q[i] += h6 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i])
@@ -202,7 +217,7 @@ def rk4_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, aligned, limits, store_
     """
     n = q.shape[0]
     acc = np.empty(n)
-    aux = np.empty(N_AUX)
+    aux = np.empty(idx[PLAN_N_AUX])
     work = np.empty((9, n))
     q_start = np.empty(n)
     v_start = np.empty(n)
@@ -288,9 +303,9 @@ def rk4_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, aligned, limits, store_
 
 
 def aux_history(t, q, v, data, idx):
-    """Auxiliary outputs (len(t), N_AUX) along a stored trajectory q, v (len(t), n)."""
+    """Auxiliary outputs (len(t), idx[PLAN_N_AUX]) along a stored trajectory q, v (len(t), n)."""
     n = t.shape[0]
-    aux = np.empty((n, N_AUX))
+    aux = np.empty((n, idx[PLAN_N_AUX]))
     scratch = np.zeros(q.shape[1])
     for i in range(n):
         nonlinear_forces(t[i], q[i], v[i], data, idx, scratch, aux[i], -1)
@@ -358,20 +373,21 @@ TEMPLATES = (stage_acceleration, acceleration, next_contact_change, rk4_substep,
 """Functions compiled in each generated kernel module, in this order."""
 
 INLINED = ("stage_acceleration", "rk4_substep", "zone_bits")
-"""Templates compiled with numba's ``inline="always"``, as the fused ``nonlinear_forces`` is:
-inlined into their callers at numba's level, so that an RK4 step is mostly one function. A
-call of a compiled function costs an NRT reference-count increment and decrement of most of
-its array arguments (with the 16 arrays of ``lin``, about 250 per step when nothing was
-inlined), and LLVM, which does not inline these large functions, cannot optimise across the
-calls. The price is compile time, each inlined call site being a copy: the three stages of
-rk4_substep (called from one site of rk4_chunk for both methods) are inlined, the evaluation at
-the step start (and, aligned, at each sub-step start) calls :func:`acceleration`."""
+"""Templates compiled with numba's ``inline="always"``: inlined into their callers at numba's
+level, so that an RK4 step is mostly one function. A call of a compiled function costs an NRT
+reference-count increment and decrement of most of its array arguments (with the 16 arrays of
+``lin``, about 250 per step when nothing was inlined), and LLVM, which does not inline these
+large functions, cannot optimise across the calls. The price is compile time, each inlined
+call site being a copy: rk4_substep's three stages share one call site (a loop), and the
+evaluation at the step start (and, aligned, at each sub-step start) calls :func:`acceleration`.
+
+The generated ``nonlinear_forces``, which dispatches over every kind of force term, is not
+inlined: it is compiled once, as a function of its own. Inlining it into its five callers made
+the first compilation of the module take 3.3 GB and 6 min on a 2-core machine, against 0.3 GB
+and under a minute, and did not make the loop faster (measured 2026-12-23; docs/architecture.md)."""
 
 
 # --- stand-ins for the names the generated module defines (never called) ---------------------
-N_AUX = 0
-
-
 def nonlinear_forces(t, q, v, data, idx, out, aux, mask):  # pragma: no cover
     """Stand-in: the generated module's fused kernel of the system's force terms."""
     raise NotImplementedError("compiled only inside a generated kernel module")

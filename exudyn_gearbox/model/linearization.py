@@ -56,21 +56,25 @@ def nonfinite_forces_text(system, t: float, q: np.ndarray) -> str:
 
     aux = auxiliary_outputs(system, t, q, np.zeros_like(q))
     bad = [name for name, value in aux.items() if not np.isfinite(value)]
-    p = system.params
-    load = (f"the load (operating.load_torque = {p.operating.load_torque:.4g} N m, tooth force about "
-            f"{p.operating.load_torque / system.geometry.base_radius_gear:.4g} N)")
     if "mesh_stiffness" in bad:
-        shafts = ("the beam shafts (shafts.input, shafts.output: segments, material)"
-                  if p.options.shaft_model == "beam" else "the bearing supports (bearings.N.stiffness_*)")
         return (f"the mesh stiffness is undefined: the gear centres moved by Delta a = "
                 f"{aux.get('delta_a', float('nan')) * 1e3:.4g} mm (the runout's eccentricities come on top), "
-                f"beyond the +-{system.mesh_table.delta_a_max * 1e3:.4g} mm the mesh-stiffness table covers; "
-                f"{load} deflects the shafts and bearings that far: give a smaller load or stiffer shafts and "
-                f"supports ({shafts})")
+                f"beyond the +-{system.mesh_table.delta_a_max * 1e3:.4g} mm the mesh-stiffness table covers: "
+                f"{_deflection_advice(system)}")
     if bad:
-        return (f"the force outputs {', '.join(bad)} are not finite; {load} or the parameters of "
+        return (f"the force outputs {', '.join(bad)} are not finite: the load or the parameters of "
                 "those force terms are outside their models' range")
     return "the nonlinear forces are not finite at or next to that state"
+
+
+def _deflection_advice(system) -> str:
+    """What to change when the load deflects the model too far (for messages)."""
+    p = system.params
+    supports = ("the beam shafts (shafts.input, shafts.output: segments, material) and bearing supports"
+                if p.options.shaft_model == "beam" else "the bearing supports")
+    return (f"the load (operating.load_torque = {p.operating.load_torque:.4g} N m, tooth force about "
+            f"{p.operating.load_torque / system.geometry.base_radius_gear:.4g} N) deflects the shafts and "
+            f"bearings too far; give a smaller load or stiffer {supports} (bearings.N.stiffness_*)")
 
 
 START_OVERSHOOT = 2.0
@@ -91,10 +95,7 @@ def check_start_range(system, t: float, q0: np.ndarray) -> None:
     from exudyn_gearbox.model.stability import state_limits
     from exudyn_gearbox.model.system import SHAFT_MOTION_RANGE
 
-    p = system.params
-    change = (f"the load (operating.load_torque = {p.operating.load_torque:.4g} N m) deflects the shafts and "
-              "supports too far; give a smaller load or stiffer shafts and supports (shafts.*, "
-              "bearings.N.stiffness_*)")
+    change = _deflection_advice(system)
     delta_a = auxiliary_outputs(system, t, q0, np.zeros_like(q0)).get("delta_a")
     if delta_a is not None and START_OVERSHOOT * abs(delta_a) > SHAFT_MOTION_RANGE:
         raise NonFiniteForces(

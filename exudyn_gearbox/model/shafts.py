@@ -82,7 +82,7 @@ def node_positions(geometry, elements_per_span: int) -> tuple[list[float], list[
 
 MAX_BEAM_ELEMENTS = 100
 """Most Timoshenko elements of both shafts together [-]. The set-up of a run costs O(n^3) in
-the DOF count n (static equilibrium, eigenvalues of the 2n x 2n linearised system): about 15 s
+the DOF count n (static equilibrium, eigenvalues of the 2n x 2n linearised system): about 17 s
 for 100 elements (424 DOFs) on this project's 2-core machine, and minutes soon after."""
 
 

@@ -78,12 +78,35 @@ def _largest_eigenvalue(system) -> dict:
     return {"max_abs_eigenvalue": float(np.max(np.abs(lam))), "linearised_at": at}
 
 
+def require_start_in_range(system) -> None:
+    """Refuse a run from rest that would leave the force models' range, for any integrator.
+
+    Raises :class:`~exudyn_gearbox.model.linearization.NonFiniteForces` where the static
+    equilibrium meets non-finite forces, or a run from rest would overshoot it out of the
+    mesh-stiffness table or the divergence bounds
+    (:func:`~exudyn_gearbox.model.linearization.check_start_range`). A set without a static
+    equilibrium for another reason passes (the run itself tells). Part of
+    :func:`require_explicit_stable`; implicit runs call it alone.
+    """
+    from exudyn_gearbox.errors import GearboxError
+    from exudyn_gearbox.model.linearization import NonFiniteForces, check_start_range, static_equilibrium
+
+    try:
+        t0, q0 = static_equilibrium(system)
+    except NonFiniteForces:
+        raise
+    except GearboxError:
+        return
+    check_start_range(system, t0, q0)
+
+
 def largest_step_estimate(system) -> float:
     """Largest stable RK4 step [s] from the linearisation at static equilibrium."""
     return stability_check(system, 1.0)["max_stable_dt"]
 
 
-SIMULATE_ADVICE = "use an implicit solver (--method radau or bdf on numpy, generalized-alpha on exudyn) or a smaller --dt"
+SIMULATE_ADVICE = ("use an implicit solver (--method radau or bdf on numpy, generalized-alpha on exudyn) "
+                   "or a smaller --dt")
 """What to do about a set too stiff for RK4, in ``simulate`` (the default advice)."""
 
 

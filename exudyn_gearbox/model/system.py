@@ -22,6 +22,7 @@ import numpy as np
 from exudyn_gearbox.errors import ParameterError
 
 from exudyn_gearbox.model.components import Assembly, LinearLink, assemble
+from exudyn_gearbox.model.kernel import force_plan, kernel_source, load_kernel
 from exudyn_gearbox.layout import concatenate_layouts
 from exudyn_gearbox.parameters import GearboxParameters
 from exudyn_gearbox.physics.bearing import characteristic_frequencies, hertz_constant
@@ -117,16 +118,17 @@ class GearboxSystem:
     def _force_packing(self):
         layout, starts = concatenate_layouts([(t.name, t.layout) for t in self.terms])
         data = np.concatenate([t.data for t in self.terms]) if self.terms else np.zeros(0)
-        idx = [self.dofs.indices(t.dofs) for t in self.terms]
-        idx_starts, position = {}, 0
-        for t, block in zip(self.terms, idx):
+        plan = force_plan(self.terms)
+        idx = [plan] + [self.dofs.indices(t.dofs) for t in self.terms]
+        idx_starts, position = {}, plan.size
+        for t, block in zip(self.terms, idx[1:]):
             idx_starts[t.name] = position
             position += block.size
         aux_starts, position = {}, 0
         for t in self.terms:
             aux_starts[t.name] = position
             position += len(t.aux)
-        index = np.concatenate(idx) if idx else np.zeros(0, dtype=np.int64)
+        index = np.concatenate(idx)
         return layout, starts, np.ascontiguousarray(data, dtype=np.float64), \
             np.ascontiguousarray(index, dtype=np.int64), idx_starts, aux_starts
 
@@ -142,7 +144,8 @@ class GearboxSystem:
 
     @property
     def force_index(self) -> np.ndarray:
-        """State indices of the DOFs of all force terms, term after term (int64)."""
+        """The plan of the force terms (:func:`~exudyn_gearbox.model.kernel.force_plan`), then
+        the state indices of their DOFs, term after term (int64)."""
         return self._force_packing[3].copy()
 
     def term_offsets(self, name: str) -> tuple[int, int, int]:
@@ -152,9 +155,7 @@ class GearboxSystem:
 
     @cached_property
     def kernel(self):
-        """The compiled module generated for this system's force terms (:mod:`model.kernel`)."""
-        from exudyn_gearbox.model.kernel import load_kernel
-
+        """The compiled kernel of this system's force terms (:mod:`model.kernel`)."""
         return load_kernel(self.terms)
 
     @cached_property
@@ -165,7 +166,6 @@ class GearboxSystem:
         force data and indices, and the DOF names and kinds."""
         from exudyn_gearbox.derived_cache import fingerprint
         from exudyn_gearbox.model.equations import linear_arguments
-        from exudyn_gearbox.model.kernel import kernel_source
 
         names = tuple(self.dof_names)
         return fingerprint(kernel_source(self.terms), linear_arguments(self), self.force_data,
@@ -442,20 +442,21 @@ def build_system(params: GearboxParameters, components=None) -> GearboxSystem:
         check_element_count(params.shafts)
     geometry = GearPairGeometry.from_params(params.gear)
     warnings = check_gear_pair(params.gear, geometry)  # refuses before the table is built
-    errors = resolve_gear_errors(params.gear)
-    check_runout(params.gear, errors, params.options.effective_feedback_gain, mesh_table_range(params), geometry)
-    warnings += check_load(params.gear, params.operating.load_torque, input_torque(params, geometry))
-    warnings += angle_unit_warnings(params)
     if params.options.mesh_model == "constant" and (params.gear.backlash is not None
                                                      or params.gear.errors is not None):
         raise ParameterError("gear.mesh_model = \"constant\" has no tooth pairs: it takes neither "
                              "gear.backlash nor a [gear.errors] table")
     if params.options.mesh_model == "constant" and params.gear.crack is not None:
         raise ParameterError("gear.mesh_model = \"constant\" has no tooth pairs: it takes no [gear.crack] table")
+    errors = resolve_gear_errors(params.gear)
+    table_range = mesh_table_range(params)
+    check_runout(params.gear, errors, params.options.effective_feedback_gain, table_range, geometry)
+    warnings += check_load(params.gear, params.operating.load_torque, input_torque(params, geometry))
+    warnings += angle_unit_warnings(params)
     for j, bearing in enumerate(params.bearings, start=1):
         if bearing.defect is not None:
             check_defect(bearing, bearing.defect, f"bearings.{j}.defect")
-    table = build_mesh_stiffness_table(params.gear, mesh_table_range(params), tooth_model=params.options.tooth_model,
+    table = build_mesh_stiffness_table(params.gear, table_range, tooth_model=params.options.tooth_model,
                                        tooth_torsion=params.options.tooth_torsion)
     k_re = _hertz_constants(params.bearings)
     k_mean = table.nominal_summary()["mean_n_per_m"]

@@ -85,7 +85,7 @@ def _check_angle(obj: object, name: str, low_deg: float, high_deg: float, *, low
         ok = (low < value if low_open else low <= value) and (value < high if high_open else value <= high)
     if not ok:
         shown = f"{math.degrees(value):.6g}" if isinstance(value, (int, float)) else repr(value)
-        raise ParameterError(f"{_prefix(obj)}{name}_deg = {shown}: must be a finite number in "
+        raise ParameterError(f"{_prefix(obj)}{name}_deg = {shown}: must be in "
                              f"{'(' if low_open else '['}{low_deg:g}, {high_deg:g}{')' if high_open else ']'}"
                              f" deg{what}")
 

@@ -52,8 +52,8 @@ import numpy as np
 
 from exudyn_gearbox.errors import ParameterError
 
-__all__ = ["check_crack", "crack_tip_height", "cracked_side_height", "max_crack_depth", "reduced_section_factors", "root_point_radius",
-           "root_half_thickness", "teeth_of"]
+__all__ = ["check_crack", "crack_tip_height", "cracked_side_height", "max_crack_depth", "reduced_section_factors",
+           "root_half_thickness", "root_point_radius", "teeth_of"]
 
 
 def cracked_side_height(h, h_q, h_0):

@@ -34,6 +34,12 @@ a *combination* is a gear pair the models can represent is decided here:
    mean mesh stiffness and c_gamma_alpha b differ by more than a factor
    :data:`STIFFNESS_RATIO_LIMIT` = 2.
 
+4. **Runout, load, angle units** (the system builder runs them too): :func:`check_runout`
+   refuses runouts beyond the tip clearance or that close the backlash; :func:`check_load`
+   refuses a load whose ISO 6336-2 contact stress exceeds the static strength of gear steel
+   and warns above its fatigue limit; :func:`angle_unit_warnings` warns for angles that look
+   like radians typed under a ``_deg`` key (``docs/mesh_stiffness.md`` section 10).
+
 How to call them (system builder)
 ---------------------------------
 Before the mesh-stiffness table is built (a refused pair must not reach the table, whose

@@ -476,8 +476,9 @@ def _replace_hash(spec: SweepSpec, digest: str) -> SweepSpec:
 def _validated_cases(base_params, combinations: list[dict], backend: str, progress=None) -> tuple[Case, ...]:
     """Every case's parameter set built and checked (:func:`_check_case`), in case order.
 
-    1.5-5 ms per case (:data:`MAX_CASES`): 100,000 cases take minutes, so ``progress(done, total)`` is called every :data:`PROGRESS_EVERY` cases
-    and at the end. The first invalid case raises, naming the case and the parameter."""
+    1.5-5 ms per case (:data:`MAX_CASES`): 100,000 cases take minutes, so
+    ``progress(done, total)`` is called every :data:`PROGRESS_EVERY` cases and at the end.
+    The first invalid case raises, naming the case and the parameter."""
     total = len(combinations)
     cases = []
     for i, values in enumerate(combinations):

@@ -62,8 +62,10 @@ def test_the_product_of_the_axes_is_bounded(monkeypatch):
         _spec(random, seed=1)
 
 
-@pytest.mark.parametrize("table", [{"start": 30.0, "stop": 30.9, "step": 0.3}, {"start": 30.0, "stop": 31.0, "step": 0.3},
-                                   {"start": 60.0, "stop": 30.0, "step": -7.0}, {"start": 1.0, "stop": 2.0, "num": 7}])
+@pytest.mark.parametrize("table", [{"start": 30.0, "stop": 30.9, "step": 0.3},
+                                   {"start": 30.0, "stop": 31.0, "step": 0.3},
+                                   {"start": 60.0, "stop": 30.0, "step": -7.0},
+                                   {"start": 1.0, "stop": 2.0, "num": 7}])
 def test_an_axis_length_counted_from_its_table_equals_its_values(table):
     assert spec_module._axis_length("x", table) == len(spec_module._range_values("x", table))
 
@@ -330,7 +332,8 @@ def test_run_errors_name_the_spec_keys_not_the_simulate_options(tmp_path, small_
     assert "--" not in text and '(try "solver.dt" = 2.5e-06)' in text and '("solver.method" = "radau")' in text
     assert text.endswith('(keys of the sweep spec: "solver.dt" in [set], "solver.method" in [set] or [axes])')
     stiff = spec_advice("use an implicit solver (--method radau or bdf on numpy) or a smaller --dt")
-    assert stiff.startswith('use an implicit solver ("solver.method" = "radau" or bdf on numpy) or a smaller "solver.dt"')
+    assert stiff.startswith('use an implicit solver ("solver.method" = "radau" or bdf on numpy) '
+                            'or a smaller "solver.dt"')
     assert spec_advice("no options here") == "no options here"
     writer = DatasetWriter(tmp_path / "out", small_spec)
     _record(small_spec, writer, small_spec.cases[0], {"error": unstable})
