@@ -1,10 +1,11 @@
 """How long a simulation will take: measured, not modelled, and the process's own times.
 
 * Fixed-step solvers (``rk4``, ``rk4-aligned``; on Exudyn every method): before the run,
-  :func:`estimate_run` times two short probe runs of ``PROBE_STEPS`` and
+  :func:`estimate_run` runs a discarded probe of ``WARMUP_STEPS`` steps (first calls into
+  compiled code, cache loads), then times two probe runs of ``PROBE_STEPS`` and
   ``PROBE_GROWTH * PROBE_STEPS`` steps and takes the cost of a step from their difference,
-  which cancels what does not grow with the step count (building an Exudyn model, the first
-  call into compiled code, allocating the outputs). The cost of a step does not depend on t,
+  which cancels what does not grow with the step count (building an Exudyn model, allocating
+  the outputs). The cost of a step does not depend on t,
   so this is accurate to the timing noise. A probe whose first part alone already takes
   ``PROBE_BUDGET_S`` is extrapolated from that part.
 * Adaptive stiff solvers (numpy ``radau``, ``bdf``): the first steps from the zero state are
@@ -25,7 +26,8 @@ import os
 import time
 from dataclasses import dataclass, replace
 
-PROBE_STEPS = 1000           # steps of the first fixed-step probe [-]
+WARMUP_STEPS = 10            # steps of the discarded first probe (first calls, cache loads) [-]
+PROBE_STEPS = 1000           # steps of the first timed fixed-step probe [-]
 PROBE_GROWTH = 4             # the second probe runs this many times as many steps [-]
 PROBE_BUDGET_S = 2.0         # a first probe this long is extrapolated alone [s]
 SETTLE_S = 4.0               # an adaptive run is rated after this much wall time [s]
@@ -92,16 +94,17 @@ def _probe_fixed(run, settings) -> RunEstimate:
     """Two probes of n and PROBE_GROWTH n steps; the rate from their difference."""
     total = max(1, round(settings.t_end / settings.dt))
     small = min(PROBE_STEPS, total)
+    _, w0, l0 = _timed_probe(run, settings, min(WARMUP_STEPS, total))  # pays the first calls' costs
     s1, w1, l1 = _timed_probe(run, settings, small)
     if small == total or (l1 or w1) >= PROBE_BUDGET_S:  # slow steps: the loop alone suffices
         rate = (l1 or w1) / s1
-        return RunEstimate(rate * settings.t_end, rate, s1, w1, l1)
+        return RunEstimate(rate * settings.t_end, rate, s1, w0 + w1, l0 + l1)
     large = min(PROBE_GROWTH * small, total)
     s2, w2, l2 = _timed_probe(run, settings, large)
     rate = (w2 - w1) / (s2 - s1)
     if rate <= 0.0:  # timing noise swamped the difference: the larger probe alone
         rate = w2 / s2
-    return RunEstimate(rate * settings.t_end, rate, s1 + s2, w1 + w2, l1 + l2)
+    return RunEstimate(rate * settings.t_end, rate, s1 + s2, w0 + w1 + w2, l0 + l1 + l2)
 
 
 def estimate_run(system, settings, backend: str = "numpy") -> RunEstimate | None:
