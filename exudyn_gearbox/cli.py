@@ -911,8 +911,9 @@ def _add_warmup(sub) -> None:
     p.set_defaults(func=cmd_warmup)
 
 
-COMPILE_NOTICE = ("note: compiling the model's kernels for this model (after an install or an update of the "
-                  "package: about 2 min on a 2-core machine); later runs load them from the cache in about a second")
+COMPILE_NOTICE = ("note: compiling the model's numba kernels, once per installation (and once for each new kind of "
+                  "force term of your own): about 1 min on a 2-core machine; later runs load them from the cache "
+                  "and start in seconds")
 
 
 def _notice_compiling() -> None:

@@ -13,6 +13,7 @@ import subprocess
 import sys
 import tarfile
 import textwrap
+from pathlib import Path
 
 import pytest
 
@@ -167,3 +168,44 @@ def test_pack_and_install_round_trip(tmp_path, monkeypatch):
     monkeypatch.setenv("EXUDYN_GEARBOX_CACHE_DIR", str(tmp_path / "worker"))
     assert install_cache(blob, digests) == 1
     assert (_compiled.cache_root() / "sub" / "f.nbi").read_bytes() == b"index"
+
+
+def test_topologies_of_built_in_kinds_share_one_compiled_module():
+    """The paper set, beam shafts, a spall, a crack, gear errors with backlash, teeth that
+    separate and cage slip at two speeds (whose slip tables differ in length) run one module:
+    the plan in the index array carries what differs."""
+    from exudyn_gearbox.model.kernel import kernel_source
+    from exudyn_gearbox.model.system import build_system
+    from exudyn_gearbox.parameters import load_parameters
+    from exudyn_gearbox.simulation import with_overrides
+    from exudyn_gearbox.warmup import WARMUP_SETS
+
+    systems = [build_system(with_overrides(load_parameters(name), overrides)) for _, name, overrides in WARMUP_SETS]
+    systems.append(build_system(with_overrides(load_parameters("default"), {"bearings.1.cage_slip": 0.01},
+                                               speed_hz=40.0)))
+    sources = {kernel_source(s.terms) for s in systems}
+    assert len(sources) == 1
+    modules = {id(s.kernel.module) for s in systems}
+    assert len(modules) == 1
+    slip30, slip40 = systems[-2], systems[-1]
+    assert slip30.force_data.size != slip40.force_data.size  # data sizes differ, the code does not
+    assert [s.kernel.N_AUX for s in systems[:2]] == [len(systems[0].kernel.AUX_NAMES), len(systems[1].kernel.AUX_NAMES)]
+
+
+def test_a_user_kind_gets_a_module_of_its_own(tmp_path, monkeypatch):
+    """A force term whose kernel is not built in adds a dispatch branch: another module, whose
+    built-in codes are unchanged."""
+    from exudyn_gearbox.model.kernel import BUILTIN, kernel_kinds, kernel_source
+    from exudyn_gearbox.model.system import build_system
+    from exudyn_gearbox.parameters import load_parameters
+
+    base = build_system(load_parameters("default"))
+    user = [t for t in base.terms]
+    from dataclasses import replace
+
+    user[0] = replace(user[0], kernel="custom_component:cubic_spring_term")
+    kinds = kernel_kinds(user)
+    assert kinds["kernel"][:len(BUILTIN["kernel"])] == BUILTIN["kernel"]
+    assert kinds["kernel"][-1] == "custom_component:cubic_spring_term"
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "examples"))
+    assert kernel_source(user) != kernel_source(base.terms)
