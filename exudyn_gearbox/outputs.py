@@ -152,6 +152,22 @@ def channel_metadata(channels) -> dict:
     return {ch.name: {"unit": ch.unit, "description": ch.description} for ch in channels}
 
 
+#: SI unit of each channel of the paper's gearbox by name prefix (the longest matching prefix
+#: wins): only for results saved without a channel registry (files of earlier versions); every
+#: result of this version carries its units in ``metadata["channels"]``.
+UNIT_BY_PREFIX = {
+    "a_r": "m/s^2", "delta_a": "m", "misalignment": "rad", "mesh_stiffness": "N/m",
+    "mesh_force": "N", "mesh_phase": "-", "F_": "N", "theta": "rad", "v_theta": "rad/s",
+    "v_": "m/s", "x_": "m", "y_": "m",
+}
+
+
+def unit_by_prefix(name: str) -> str:
+    """SI unit of channel ``name`` from its name prefix (:data:`UNIT_BY_PREFIX`); ``""`` if none matches."""
+    matches = [prefix for prefix in UNIT_BY_PREFIX if name.startswith(prefix)]
+    return UNIT_BY_PREFIX[max(matches, key=len)] if matches else ""
+
+
 _SAME_SETTING_RTOL = 1e-12  # a backend's dt_s / t_end_s that differ by rounding only are the set's
 
 

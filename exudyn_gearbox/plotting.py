@@ -7,20 +7,13 @@ that writes figures without a display (the report) selects ``Agg`` itself.
 
 from __future__ import annotations
 
-CHANNEL_UNITS = {
-    "a_r": "m/s^2", "delta_a": "m", "misalignment": "rad", "mesh_stiffness": "N/m",
-    "mesh_force": "N", "mesh_phase": "-", "F_": "N", "theta": "rad", "v_theta": "rad/s",
-    "v_": "m/s", "x_": "m", "y_": "m",
-}
-"""SI unit of each channel of the paper's gearbox by name or name prefix (the longest matching
-prefix wins): only for results saved without a channel registry (files of earlier versions);
-every result of this version carries its units (``SimulationResult.unit``)."""
+from exudyn_gearbox.outputs import unit_by_prefix
 
 
 def unit_of(name: str) -> str:
-    """SI unit of a channel (``"?"`` for a name this package does not produce)."""
-    matches = [prefix for prefix in CHANNEL_UNITS if name.startswith(prefix)]
-    return CHANNEL_UNITS[max(matches, key=len)] if matches else "?"
+    """SI unit of a channel by its name prefix, for results saved without a channel registry
+    (:func:`exudyn_gearbox.outputs.unit_by_prefix`; ``"?"`` for a name this package does not produce)."""
+    return unit_by_prefix(name) or "?"
 
 
 def _label_unit(unit: str) -> str:

@@ -39,7 +39,7 @@ import numpy as np
 
 from exudyn_gearbox.physics.bearing import bearing_force_rotating
 from exudyn_gearbox.physics.coupling import coupling_kernel
-from exudyn_gearbox.physics.mesh_stiffness import mesh_stiffness_kernel
+from exudyn_gearbox.physics.mesh_table import mesh_stiffness_kernel
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from benchmark import alternated_runs, write_results  # noqa: E402
@@ -131,7 +131,7 @@ def floor_arguments(system, real_mesh: bool = False):
     """The floor's arrays from a built system (links, masses, bearings and mesh data);
     ``real_mesh``: the package's mesh-stiffness table and Delta a / theta feedback instead of
     the square wave (the floor plus the mesh physics)."""
-    from exudyn_gearbox.model.equations import linear_arguments
+    from exudyn_gearbox.model.linear_structure import linear_arguments
     from exudyn_gearbox.model.forces import BEARING_LAYOUT
 
     lin = linear_arguments(system)

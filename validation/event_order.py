@@ -44,7 +44,7 @@ outer ring y [m] (next to the spall)."""
 
 def case_parameters(name: str, t_end: float = T_END):
     """Parameter set of case ``name`` (see the module docstring)."""
-    from exudyn_gearbox.fault_signatures import fault_parameters
+    from exudyn_gearbox.report.fault_signatures import fault_parameters
     from exudyn_gearbox.parameters import load_parameters
     from exudyn_gearbox.simulation import with_overrides
 

@@ -1,7 +1,7 @@
 """Localized bearing faults: expected signatures checked on simulated signals (prints, writes
 JSON and a figure).
 
-Runs :func:`exudyn_gearbox.fault_signatures.run_fault_cases` on the default set (bearing 1,
+Runs :func:`exudyn_gearbox.report.fault_signatures.run_fault_cases` on the default set (bearing 1,
 1 mm x 5 um spalls, e_m = 1 um, 1.2 s at 1e-5 s, the first 0.2 s dropped) and draws the
 squared envelope spectra of the resonator acceleration with the expected lines marked.
 
@@ -32,7 +32,7 @@ def main(argv=None) -> dict:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from exudyn_gearbox.fault_signatures import run_fault_cases
+    from exudyn_gearbox.report.fault_signatures import run_fault_cases
     from exudyn_gearbox.files import write_text_atomically
     from exudyn_gearbox.parameters import load_parameters
 

@@ -82,7 +82,8 @@ from exudyn_gearbox.model.kernel_templates import (
 from exudyn_gearbox.layout import PackedLayout
 
 # the numpy backend's divergence bounds, so that both backends call the same run unstable
-from exudyn_gearbox.model.stability import largest_step_estimate, require_explicit_stable, state_limits
+from exudyn_gearbox.model.divergence import diverged, state_limits
+from exudyn_gearbox.model.stability import largest_step_estimate, require_explicit_stable
 from exudyn_gearbox.outputs import OutputSpec, make_result, resolve, rows_from_histories
 from exudyn_gearbox.results import SimulationResult
 
@@ -889,7 +890,7 @@ def _simulation_settings(solver_type, n_steps: int, t_end: float, dt: float,
 
 def _first_bad(q: np.ndarray, v: np.ndarray, limits: np.ndarray):
     """(row, dof) of the first stored state that is non-finite or out of range, or None."""
-    bad = ~np.isfinite(q) | ~np.isfinite(v) | (np.abs(q) > limits)
+    bad = diverged(q, v, limits)
     if not bad.any():
         return None
     row = int(np.argmax(bad.any(axis=1)))

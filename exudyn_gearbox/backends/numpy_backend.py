@@ -29,8 +29,10 @@ import numpy as np
 from exudyn_gearbox._compiled import compile_seconds
 from exudyn_gearbox.backends import REGISTRY
 from exudyn_gearbox.errors import ParameterError, SimulationUnstable
-from exudyn_gearbox.model.equations import acceleration_reference, linear_arguments
-from exudyn_gearbox.model.stability import require_explicit_stable, state_limits
+from exudyn_gearbox.model.equations import acceleration_reference
+from exudyn_gearbox.model.linear_structure import linear_arguments
+from exudyn_gearbox.model.divergence import diverged, state_limits
+from exudyn_gearbox.model.stability import require_explicit_stable
 from exudyn_gearbox.outputs import OutputSpec, make_result, resolve, rows_from_histories
 from exudyn_gearbox.results import SimulationResult
 
@@ -199,7 +201,7 @@ def _run_rk4_python(system, settings, progress, resolved):
         a4 = f(system, t + dt, q4, v4)
         q = q + dt / 6 * (v + 2 * v2 + 2 * v3 + v4)
         v = v + dt / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
-        bad = ~np.isfinite(q) | ~np.isfinite(v) | (np.abs(q) > limits)
+        bad = diverged(q, v, limits)
         if bad.any():
             i = int(np.argmax(bad))
             status = 1 if not (np.isfinite(q[i]) and np.isfinite(v[i])) else 2

@@ -19,69 +19,15 @@ import math
 
 import numpy as np
 
+from exudyn_gearbox.model.linear_structure import linear_arguments
 from exudyn_gearbox.physics.bearing import bearing_force
+from exudyn_gearbox.physics.gear_geometry import centres_angle
 from exudyn_gearbox.physics.coupling import (
     center_distance_error,
     gear_centre_distance_error,
     misalignment_angle,
     slope_misalignment_angle,
 )
-
-
-def _csr(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(row pointers, column indices, values) of the nonzeros of a dense square matrix."""
-    rows, cols = np.nonzero(matrix)
-    ptr = np.searchsorted(rows, np.arange(matrix.shape[0] + 1)).astype(np.int64)
-    return ptr, cols.astype(np.int64), np.ascontiguousarray(matrix[rows, cols], dtype=float)
-
-
-def coupled_blocks(matrix: np.ndarray) -> np.ndarray:
-    """Block number (n,) of each row of a square matrix: rows i and j are in one block iff a
-    chain of nonzero entries links them (the connected components of its sparsity graph).
-
-    One scan of the dense matrix, O(n^2), then a depth-first search over its nonzeros, O(nnz)
-    (it replaced a repeated dense integer matrix product, O(n^3) per step and up to n steps,
-    that took minutes for a few thousand DOFs).
-    """
-    n = matrix.shape[0]
-    rows, cols = np.nonzero((matrix != 0.0) | (matrix.T != 0.0))
-    ptr = np.searchsorted(rows, np.arange(n + 1))
-    block = np.full(n, -1, dtype=np.int64)
-    for start in range(n):
-        if block[start] >= 0:
-            continue
-        block[start] = start
-        stack = [start]
-        while stack:
-            i = stack.pop()
-            for j in cols[ptr[i]:ptr[i + 1]]:
-                if block[j] < 0:
-                    block[j] = start
-                    stack.append(j)
-    return block
-
-
-def linear_arguments(system) -> tuple:
-    """The linear structure as the ``lin`` tuple of :mod:`~exudyn_gearbox.model.kernel_templates`."""
-    d = system.dofs
-    links = system.links
-    li = np.array([d.index(link.dof_i) for link in links], dtype=np.int64)
-    lj = np.array([-1 if link.dof_j is None else d.index(link.dof_j) for link in links], dtype=np.int64)
-    lk = np.array([link.stiffness for link in links], dtype=float)
-    lc = np.array([link.damping for link in links], dtype=float)
-    n = system.n_dof
-    if system.mass_is_diagonal:
-        inv_mass = 1.0 / system.masses
-        mptr, mcol, mval = np.zeros(n + 1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0)
-    else:  # the constant inverse, once; block-diagonal (one block per beam shaft), kept sparse
-        inv_mass = np.zeros(0)
-        minv = np.linalg.inv(system.mass_matrix)
-        block = coupled_blocks(system.mass_matrix)  # the inverse of a block-diagonal matrix has its blocks
-        mptr, mcol, mval = _csr(np.where(block[:, None] == block[None, :], minv, 0.0))
-    kptr, kcol, kval = _csr(system.block_stiffness_matrix)
-    cptr, ccol, cval = _csr(system.block_damping_matrix)
-    return (li, lj, lk, lc, inv_mass, mptr, mcol, mval, np.zeros(n), system.load_vector.copy(),
-            kptr, kcol, kval, cptr, ccol, cval)
 
 
 def acceleration(system, t: float, q: np.ndarray, v: np.ndarray, mask: int = -1) -> np.ndarray:
@@ -220,7 +166,7 @@ def _cracked_pair_stiffness(system, phase, cycle, delta_a, theta, ns, ks):
     crack = system.params.gear.crack
     if crack is None or crack.depth == 0.0:
         return ks
-    from exudyn_gearbox.physics.mesh_stiffness import build_mesh_stiffness_table
+    from exudyn_gearbox.physics.mesh_table import build_mesh_stiffness_table
     from exudyn_gearbox.physics.tooth_crack import teeth_of
 
     o = system.params.options
@@ -234,8 +180,6 @@ def _cracked_pair_stiffness(system, phase, cycle, delta_a, theta, ns, ks):
 def _centres_and_slopes_reference(system, s):
     """(Delta a, theta) from the gear centres and shaft slopes: rigid shafts (the inner-ring
     means and differences / L) or beam shafts (the gear stations x, y, s_x, s_y)."""
-    from exudyn_gearbox.model.system import centres_angle
-
     p = system.params
     if p.options.shaft_model == "beam":
         x_p, y_p, sx_p, sy_p, x_g, y_g, sx_g, sy_g = s

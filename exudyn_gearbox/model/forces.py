@@ -35,7 +35,7 @@ from exudyn_gearbox._compiled import njit
 from exudyn_gearbox.layout import PackedLayout
 from exudyn_gearbox.physics.bearing import bearing_force_rotating
 from exudyn_gearbox.physics.coupling import coupling_kernel
-from exudyn_gearbox.physics.mesh_stiffness import (
+from exudyn_gearbox.physics.mesh_table import (
     contact_mask_kernel,
     pair_geometry,
     pair_in_set,
@@ -201,9 +201,9 @@ _M_TABLE = _MESH.offset("table")
 
 @njit(inline="always")
 def mesh_phase(t, data, d0):
-    """Position in the mesh cycle at time t, frac(f_m t + phase0), in [0, 1)."""
-    p = data[d0 + _M_FM] * t + data[d0 + _M_PHASE0]
-    return p - math.floor(p)
+    """Position in the mesh cycle at time t, frac(f_m t + phase0), in [0, 1): that of
+    :func:`mesh_position` without runout (e_run = 0 adds exactly 0.0, so the bits are the same)."""
+    return mesh_position(t, data, d0, 0.0)[0]
 
 
 @njit(inline="always")

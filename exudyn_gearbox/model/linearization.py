@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from exudyn_gearbox.errors import GearboxError
+from exudyn_gearbox.model.divergence import state_limits
 from exudyn_gearbox.model.equations import nonlinear_force_vector
 
 FD_STEP = 1e-10
@@ -92,7 +93,6 @@ def check_start_range(system, t: float, q0: np.ndarray) -> None:
     the NaN mesh stiffness such a run would meet.
     """
     from exudyn_gearbox.model.equations import auxiliary_outputs
-    from exudyn_gearbox.model.stability import state_limits
     from exudyn_gearbox.model.system import SHAFT_MOTION_RANGE
 
     change = _deflection_advice(system)

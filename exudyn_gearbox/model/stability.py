@@ -1,4 +1,5 @@
-"""Stability of explicit integration, and the bounds that declare a run diverged.
+"""Stability of explicit integration (the bounds that declare a run diverged are
+:mod:`~exudyn_gearbox.model.divergence`).
 
 Shared by every backend, so that the same parameter set is refused, or stopped, with the same
 message whichever engine runs it.
@@ -8,23 +9,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from exudyn_gearbox.errors import StiffSystemError
+from exudyn_gearbox.errors import GearboxError, StiffSystemError
+from exudyn_gearbox.model.linearization import (
+    NonFiniteForces,
+    check_start_range,
+    linearized_matrices,
+    nonfinite_forces_text,
+    reference_time,
+    state_matrix,
+    static_equilibrium,
+)
 
 RK4_STABILITY_LIMIT = 2.78
 """|lambda dt| bound of classical RK4 on the negative real axis (2.785) and imaginary axis (2.83)."""
-
-TRANSLATION_LIMIT = 1e-3
-"""[m] A translation beyond 1 mm is far outside this model's physics: the run has diverged."""
-
-ROTATION_LIMIT = 1.0
-"""[rad] Vibratory angles beyond 1 rad mean divergence (the nominal rotation is not in the state)."""
-
-
-def state_limits(system) -> np.ndarray:
-    """Per-DOF bound (n,) beyond which a run counts as diverged [m] or [rad]."""
-    return np.array([ROTATION_LIMIT if system.dofs.is_rotation(n) else TRANSLATION_LIMIT
-                     for n in system.dof_names])
-
 
 def stability_check(system, dt: float) -> dict:
     """Largest |lambda| of the linearised system and whether RK4 at ``dt`` [s] can be stable.
@@ -48,17 +45,6 @@ def stability_check(system, dt: float) -> dict:
 
 def _largest_eigenvalue(system) -> dict:
     """Largest |lambda| [1/s] of the linearised system and where it was linearised."""
-    from exudyn_gearbox.errors import GearboxError
-    from exudyn_gearbox.model.linearization import (
-        NonFiniteForces,
-        check_start_range,
-        linearized_matrices,
-        nonfinite_forces_text,
-        reference_time,
-        state_matrix,
-        static_equilibrium,
-    )
-
     try:
         t0, q0 = static_equilibrium(system)
         at = "static equilibrium"
@@ -88,9 +74,6 @@ def require_start_in_range(system) -> None:
     equilibrium for another reason passes (the run itself tells). Part of
     :func:`require_explicit_stable`; implicit runs call it alone.
     """
-    from exudyn_gearbox.errors import GearboxError
-    from exudyn_gearbox.model.linearization import NonFiniteForces, check_start_range, static_equilibrium
-
     try:
         t0, q0 = static_equilibrium(system)
     except NonFiniteForces:

@@ -23,11 +23,12 @@ from exudyn_gearbox.errors import ParameterError
 
 from exudyn_gearbox.model.components import Assembly, LinearLink, assemble
 from exudyn_gearbox.model.kernel import force_plan, kernel_source, load_kernel
+from exudyn_gearbox.model.linear_structure import linear_arguments
 from exudyn_gearbox.layout import concatenate_layouts
 from exudyn_gearbox.parameters import GearboxParameters
 from exudyn_gearbox.physics.bearing import characteristic_frequencies, hertz_constant
-from exudyn_gearbox.physics.gear_geometry import GearPairGeometry
-from exudyn_gearbox.physics.mesh_stiffness import MeshStiffnessTable, build_mesh_stiffness_table
+from exudyn_gearbox.physics.gear_geometry import GearPairGeometry, centres_angle
+from exudyn_gearbox.physics.mesh_table import MeshStiffnessTable, build_mesh_stiffness_table
 
 __all__ = ["GearboxSystem", "LinearLink", "build_system", "input_torque"]
 
@@ -165,7 +166,6 @@ class GearboxSystem:
         package-source hash and hashes a user's kernel modules), the linear structure, the
         force data and indices, and the DOF names and kinds."""
         from exudyn_gearbox.derived_cache import fingerprint
-        from exudyn_gearbox.model.equations import linear_arguments
 
         names = tuple(self.dof_names)
         return fingerprint(kernel_source(self.terms), linear_arguments(self), self.force_data,
@@ -348,16 +348,6 @@ def _hertz_constants(bearings) -> tuple[float, ...]:
     stored = derived_cache.cached("hertz", tuple(bearings), lambda: {
         "k_re": np.array([hertz_constant(b) for b in bearings], dtype=float)}, code=derived_cache.PHYSICS_CODE)
     return tuple(float(k) for k in stored["k_re"])
-
-
-def centres_angle(params, geometry: GearPairGeometry) -> float:
-    """Angle [rad] of the line of centres below x: 0 in the paper's geometry, the operating
-    pressure angle alpha' at the nominal centre distance in the consistent one (the gear shaft
-    nominally at a (cos alpha', -sin alpha'), so that a compressive tooth force along y pushes
-    the shafts apart; ``docs/shafts.md``)."""
-    if params.options.mesh_geometry == "paper":
-        return 0.0
-    return float(geometry.operating_pressure_angle(0.0))
 
 
 SHAFT_MOTION_RANGE = 1e-4

@@ -889,24 +889,35 @@ class SolverSettings:
                 f"give t_end = {below:.12g} or {above:.12g} s (--t-end), or a dt that divides it (--dt)")
 
 
+def transverse_contact_ratio(base_radii, tip_radii, line_of_action: float, base_pitch: float) -> float:
+    """Transverse contact ratio eps = [sum of sqrt(r_a^2 - r_b^2) - T1 T2] / p_b [-] (ISO 21771).
+
+    ``base_radii``, ``tip_radii``: (pinion, gear) r_b and r_a [m]; ``line_of_action``: the length
+    T1 T2 = a' sin(alpha') [m]; ``base_pitch``: p_b [m]. The one coding of the formula: the
+    parameters' check (:func:`nominal_contact_ratio`) and
+    :meth:`exudyn_gearbox.physics.gear_geometry.GearPairGeometry.contact_ratio` call it.
+    """
+    paths = 0.0
+    for rb, ra in zip(base_radii, tip_radii):
+        paths += rb * (math.sqrt(max(ra * ra - rb * rb, 0.0)) / rb)
+    return float((paths - line_of_action) / base_pitch)
+
+
 def nominal_contact_ratio(gear: GearParams) -> float:
     """Transverse contact ratio of the pair at its nominal centre distance [-] (ISO 21771).
 
-    eps = [sqrt(r_a1^2 - r_b1^2) + sqrt(r_a2^2 - r_b2^2) - a sin(alpha)] / p_b, for a standard
-    (unshifted) pair. The same value as
-    :meth:`exudyn_gearbox.physics.gear_geometry.GearPairGeometry.contact_ratio` at Delta a = 0
-    (a test checks that); it is repeated here so that the parameters need not import physics.
+    :func:`transverse_contact_ratio` of a standard (unshifted) pair with a sin(alpha) =
+    sqrt(a^2 - (r_b1 + r_b2)^2): the value of
+    :meth:`exudyn_gearbox.physics.gear_geometry.GearPairGeometry.contact_ratio` at Delta a = 0,
+    from the parameters alone (the parameters do not import physics).
     """
     m, alpha = float(gear.module), float(gear.pressure_angle)
     radii = [0.5 * m * z for z in (int(gear.teeth_pinion), int(gear.teeth_gear))]
     ha = gear.addendum_coefficient * m
-    paths = 0.0
-    for r in radii:
-        rb, ra = r * math.cos(alpha), r + ha
-        paths += rb * (math.sqrt(max(ra * ra - rb * rb, 0.0)) / rb)
-    a, rbs = radii[0] + radii[1], (radii[0] + radii[1]) * math.cos(alpha)
+    base = tuple(r * math.cos(alpha) for r in radii)
+    a, rbs = radii[0] + radii[1], base[0] + base[1]
     line = math.sqrt(max(a * a - rbs * rbs, 0.0))
-    return float((paths - line) / (math.pi * m * math.cos(alpha)))
+    return transverse_contact_ratio(base, tuple(r + ha for r in radii), line, math.pi * m * math.cos(alpha))
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -26,9 +26,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from exudyn_gearbox.parameters.core import GearParams
+from exudyn_gearbox._compiled import njit
+from exudyn_gearbox.parameters.core import GearParams, transverse_contact_ratio
 
-__all__ = ["GearPairGeometry", "involute", "root_half_angle"]
+__all__ = ["TOOTH_MODELS", "GearPairGeometry", "involute", "centres_angle", "operating_geometry", "root_half_angle",
+           "tooth_limits"]
 
 
 def involute(angle: float) -> float:
@@ -58,7 +60,7 @@ def root_half_angle(gear: GearParams, member: str) -> float:
 
     Notes
     -----
-    Lives here (not in :mod:`~exudyn_gearbox.physics.mesh_stiffness`, which re-exports it)
+    Lives here (not in :mod:`~exudyn_gearbox.physics.mesh_stiffness`, which imports it)
     so that :mod:`~exudyn_gearbox.physics.validity` can use it without importing scipy.
     """
     if member not in ("pinion", "gear"):
@@ -179,19 +181,26 @@ class GearPairGeometry:
         rb = self._pick(member, self.base_radius_pinion, self.base_radius_gear)
         return math.sqrt(max(ra * ra - rb * rb, 0.0)) / rb
 
-    # line_of_action_length, start_roll_pinion, gear_roll, tip_roll and
-    # operating_pressure_angle are the reference (plain Python) coding of the contact
-    # geometry; the compiled coding is mesh_stiffness._operating_geometry.
+    # line_of_action_length, start_roll_pinion and operating_pressure_angle are
+    # :func:`operating_geometry`, the one coding of the operating contact geometry (its plain
+    # Python function here, compiled in the mesh-stiffness kernels).
+    def _operating(self, delta_a: float) -> tuple[float, float, float]:
+        """(a' sin alpha' [m], rho_1,min [rad], alpha' [rad]) at a' = a + ``delta_a`` [m]
+        (:func:`operating_geometry`); all NaN when a' <= 0 (no gear pair)."""
+        if not self.center_distance + delta_a > 0.0:
+            return math.nan, math.nan, math.nan
+        rb1, rb2 = self.base_radius_pinion, self.base_radius_gear
+        return operating_geometry.py_func(self.center_distance, rb1 + rb2, rb1, rb2, self.tip_roll("gear"),
+                                          delta_a)
+
     def line_of_action_length(self, delta_a: float = 0.0) -> float:
-        """Length T1 T2 = a' sin(alpha') = sqrt(a'^2 - (r_b1 + r_b2)^2) [m] (0 if a' < r_b1 + r_b2)."""
-        ap = self.center_distance + delta_a
-        rbs = self.base_radius_pinion + self.base_radius_gear
-        return math.sqrt(max(ap * ap - rbs * rbs, 0.0))
+        """Length T1 T2 = a' sin(alpha') = sqrt(a'^2 - (r_b1 + r_b2)^2) [m] (0 if a' < r_b1 + r_b2;
+        NaN if a' <= 0)."""
+        return self._operating(delta_a)[0]
 
     def start_roll_pinion(self, delta_a: float = 0.0) -> float:
         """Pinion roll angle at the start of active contact (gear tip) rho_1,min [rad]."""
-        rb1, rb2 = self.base_radius_pinion, self.base_radius_gear
-        return (self.line_of_action_length(delta_a) - rb2 * self.tip_roll("gear")) / rb1
+        return self._operating(delta_a)[1]
 
     def gear_roll(self, roll_pinion: float, delta_a: float = 0.0) -> float:
         """Gear roll angle rho_2 of the contact whose pinion roll angle is ``roll_pinion`` [rad]."""
@@ -200,7 +209,7 @@ class GearPairGeometry:
 
     # ------------------------------------------------------------------ required API
     def operating_pressure_angle(self, delta_a: float = 0.0) -> float:
-        """Operating pressure angle alpha' = arccos(a cos(alpha) / (a + Delta a)) (Eq. 21) [rad].
+        """Operating pressure angle alpha' = arccos((r_b1 + r_b2) / (a + Delta a)) (Eq. 21: r_b1 + r_b2 = a cos(alpha)) [rad].
 
         Parameters
         ----------
@@ -213,11 +222,7 @@ class GearPairGeometry:
             alpha' [rad]; 0 when a + Delta a <= r_b1 + r_b2 (the base circles would touch),
             NaN when a + Delta a <= 0.
         """
-        ap = self.center_distance + delta_a
-        if not ap > 0.0:
-            return float("nan")
-        c = self.center_distance * math.cos(self.pressure_angle) / ap
-        return math.acos(min(1.0, c))
+        return self._operating(delta_a)[2]
 
     def contact_ratio(self, delta_a: float = 0.0) -> float:
         """Transverse contact ratio at the operating centre distance a + ``delta_a`` [-].
@@ -227,10 +232,9 @@ class GearPairGeometry:
         geometry: the formula value is returned as is (it may be < 1, e.g. when the tip
         circles hardly overlap; it is not clipped for interference).
         """
-        ga1 = self.base_radius_pinion * self.tip_roll("pinion")
-        ga2 = self.base_radius_gear * self.tip_roll("gear")
-        eps = (ga1 + ga2 - self.line_of_action_length(delta_a)) / self.base_pitch
-        return float(eps)
+        return transverse_contact_ratio((self.base_radius_pinion, self.base_radius_gear),
+                                        (self.addendum_radius_pinion, self.addendum_radius_gear),
+                                        self.line_of_action_length(delta_a), self.base_pitch)
 
     def mesh_frequency(self, input_speed_hz: float) -> float:
         """Mesh frequency f_m = z1 f_r1 (Eq. 24) [Hz]."""
@@ -247,3 +251,59 @@ class GearPairGeometry:
         if member == "gear":
             return gear_value
         raise ValueError(f"member = {member!r}: must be 'pinion' or 'gear'")
+
+
+@njit
+def operating_geometry(center_distance, base_radius_sum, rb1, rb2, rho2_max, delta_a):
+    """The operating contact geometry at a' = a + Delta a: (a' sin alpha' [m], rho_1,min [rad],
+    alpha' [rad]), from the centre distance a [m], r_b1 + r_b2 [m], r_b1, r_b2 [m], the gear's
+    tip roll angle rho_2,max [rad] and Delta a [m] (a' > 0).
+
+    The one coding: compiled, it is read by the mesh-stiffness kernels and the table build
+    (:mod:`~exudyn_gearbox.physics.mesh_table`, so that header and kernels agree to the last
+    bit); its plain Python function (``py_func``) is that of :class:`GearPairGeometry`.
+    """
+    ap = center_distance + delta_a
+    loa = math.sqrt(max(ap * ap - base_radius_sum * base_radius_sum, 0.0))
+    lo = (loa - rb2 * rho2_max) / rb1
+    return loa, lo, math.acos(min(1.0, base_radius_sum / ap))
+
+
+def centres_angle(params, geometry: GearPairGeometry) -> float:
+    """Angle [rad] of the line of centres below x for the parameter set ``params``: 0 in the
+    paper's geometry (``gear.mesh_geometry = "paper"``), the operating pressure angle alpha' at
+    the nominal centre distance in the consistent one (the gear shaft nominally at
+    a (cos alpha', -sin alpha'), so that a compressive tooth force along y pushes the shafts
+    apart; ``docs/shafts.md``). Read by the mesh term's header and the reference equations."""
+    if params.options.mesh_geometry == "paper":
+        return 0.0
+    return float(geometry.operating_pressure_angle(0.0))
+
+
+#: Cantilever models of a tooth (the model option ``gear.tooth_model``).
+TOOTH_MODELS = ("base", "root")
+
+
+def tooth_limits(geom: GearPairGeometry, member: str, tooth_model: str):
+    """(r_b [m], alpha_2 [rad], alpha_top [rad], root segment) of a tooth for the chosen cantilever model.
+
+    ``"base"``: the involute cantilever from the base circle (Eq. 17-20 as printed; Tian).
+    ``"root"``: clamped at the root circle: if r_f > r_b the involute is cut at the root
+    circle (alpha_top = alpha_2 - sqrt((r_f/r_b)^2 - 1)); if r_f < r_b a segment of constant
+    half thickness r_b sin(alpha_2) is added between the root and the base circle
+    (Wan et al. 2014; Ma et al. 2014; ``docs/mesh_stiffness.md``). The root segment is
+    returned as (X_0, X_b, h_b) [m] or None. Used by the compliance integrals
+    (:mod:`~exudyn_gearbox.physics.mesh_stiffness`) and the crack's root thickness
+    (:mod:`~exudyn_gearbox.physics.tooth_crack`).
+    """
+    if tooth_model not in TOOTH_MODELS:
+        raise ValueError(f"tooth_model = {tooth_model!r}: must be one of {TOOTH_MODELS}")
+    rb = geom._pick(member, geom.base_radius_pinion, geom.base_radius_gear)
+    rf = geom._pick(member, geom.root_radius_pinion, geom.root_radius_gear)
+    a2 = geom.half_tooth_angle_base(member)
+    if tooth_model == "base":
+        return rb, a2, a2, None
+    if rf > rb:
+        return rb, a2, a2 - math.sqrt((rf / rb) ** 2 - 1.0), None
+    hb = rb * math.sin(a2)
+    return rb, a2, a2, (math.sqrt(max(rf * rf - hb * hb, 0.0)), rb * math.cos(a2), hb)

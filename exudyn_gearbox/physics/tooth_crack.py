@@ -51,6 +51,7 @@ import math
 import numpy as np
 
 from exudyn_gearbox.errors import ParameterError
+from exudyn_gearbox.physics.gear_geometry import GearPairGeometry, tooth_limits
 
 __all__ = ["check_crack", "crack_tip_height", "cracked_side_height", "max_crack_depth", "reduced_section_factors",
            "root_half_thickness", "root_point_radius", "teeth_of"]
@@ -108,12 +109,9 @@ def root_half_thickness(gear, member: str, tooth_model: str) -> float:
 
     ``"base"``: r_b sin(alpha_2) at the base circle; ``"root"``: at the root circle (the
     involute's half thickness there if r_f > r_b, else that of the uniform segment below the
-    base circle, r_b sin(alpha_2)); :func:`~exudyn_gearbox.physics.mesh_stiffness._tooth_limits`.
+    base circle, r_b sin(alpha_2)); :func:`~exudyn_gearbox.physics.gear_geometry.tooth_limits`.
     """
-    from exudyn_gearbox.physics.gear_geometry import GearPairGeometry
-    from exudyn_gearbox.physics.mesh_stiffness import _tooth_limits
-
-    rb, a2, a_top, _ = _tooth_limits(GearPairGeometry.from_params(gear), member, tooth_model)
+    rb, a2, a_top, _ = tooth_limits(GearPairGeometry.from_params(gear), member, tooth_model)
     return rb * (math.sin(a_top) + (a2 - a_top) * math.cos(a_top))
 
 
@@ -158,8 +156,6 @@ def check_crack(gear, crack, tooth_model: str, label: str = "gear.crack") -> Non
 def root_point_radius(gear, member: str, tooth_model: str) -> float:
     """Radius of the root point where the crack starts [m]: the base circle for ``"base"``, the
     root circle for ``"root"`` (:mod:`exudyn_gearbox.physics.mesh_stiffness`'s cantilevers)."""
-    from exudyn_gearbox.physics.gear_geometry import GearPairGeometry
-
     geom = GearPairGeometry.from_params(gear)
     pick = GearPairGeometry._pick
     if tooth_model == "base":

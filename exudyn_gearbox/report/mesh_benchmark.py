@@ -35,7 +35,8 @@ import numpy as np
 from exudyn_gearbox.parameters import load_parameters
 from exudyn_gearbox.parameters.core import GearParams
 from exudyn_gearbox.physics.gear_geometry import GearPairGeometry
-from exudyn_gearbox.physics.mesh_stiffness import build_mesh_stiffness_table, hertz_stiffness
+from exudyn_gearbox.physics.mesh_stiffness import hertz_stiffness
+from exudyn_gearbox.physics.mesh_table import build_mesh_stiffness_table
 
 __all__ = [
     "ROSS_REFERENCE_FILE",

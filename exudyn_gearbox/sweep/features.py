@@ -225,7 +225,7 @@ def compute_features(result, features, channels, transient: float) -> dict:
                 continue
             parsed = parse_feature(name)
             if isinstance(parsed, LineFrequency):
-                from exudyn_gearbox.analysis import line_amplitude
+                from exudyn_gearbox.analysis.lines import line_amplitude
 
                 value = line_amplitude(ctx.spectrum, parsed.value(result.metadata))["amplitude"]
             else:

@@ -15,7 +15,7 @@ import pytest
 from exudyn_gearbox import derived_cache
 from exudyn_gearbox.model.system import build_system
 from exudyn_gearbox.parameters import load_parameters
-from exudyn_gearbox.physics.mesh_stiffness import build_mesh_stiffness_table
+from exudyn_gearbox.physics.mesh_table import build_mesh_stiffness_table
 from exudyn_gearbox.backends import numpy_backend
 from exudyn_gearbox.simulation import with_overrides
 
@@ -132,9 +132,10 @@ def _modules_after(args, tmp_path):
             "print(' '.join(sorted(m for m in sys.modules if m.split('.')[0] in "
             "('numba', 'scipy', 'matplotlib', 'exudyn'))))")
     runs = []
+    env = dict(os.environ, EXUDYN_GEARBOX_CACHE="on")  # what is measured is the cached path
     for _ in range(2):  # the first run may fill the cache
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                             check=True, cwd=tmp_path, env=dict(os.environ))
+                             check=True, cwd=tmp_path, env=env)
         runs.append(set(out.stdout.split()))
     return runs[1]
 

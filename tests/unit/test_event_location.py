@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 
 from exudyn_gearbox.backends import numpy_backend
-from exudyn_gearbox.model.equations import linear_arguments
+from exudyn_gearbox.model.linear_structure import linear_arguments
 from exudyn_gearbox.model.forces import MESH_CLIP, MESH_FLANK_SHIFT, MESH_SWITCHES
 from exudyn_gearbox.model.kernel_templates import ZONE_BITS, ZONE_SHIFT
 from exudyn_gearbox.model.system import build_system
 from exudyn_gearbox.parameters import load_parameters
 from exudyn_gearbox.physics.bearing_defects import contact_radius
-from exudyn_gearbox.physics.mesh_stiffness import MASK_FLAG_FIRST_QUARTER
+from exudyn_gearbox.physics.mesh_table import MASK_FLAG_FIRST_QUARTER
 from exudyn_gearbox.simulation import with_overrides
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "validation"))
@@ -115,7 +115,7 @@ def test_spall_edges_are_located_at_their_analytic_times():
     |wrap(w_c t + phi_c + i 2 pi / Z - angle)| < Delta / 2, so ball 0 enters at
     t = (angle - Delta / 2 - phi_c) / w_c (+ k 2 pi / w_c). next_contact_change must return that
     time to the bisection's resolution (1e-15 relative, 60 halvings of a 2e-7 s bracket)."""
-    from exudyn_gearbox.fault_signatures import fault_parameters
+    from exudyn_gearbox.report.fault_signatures import fault_parameters
 
     params = fault_parameters(BASE, "outer", angle=1.0, t_end=0.1)  # no cage slip in the default set
     system = build_system(params)

@@ -1,11 +1,11 @@
 """The expected signatures of localized bearing faults, stated in
-:data:`exudyn_gearbox.fault_signatures.EXPECTED` before the runs, found on simulated signals."""
+:data:`exudyn_gearbox.report.fault_signatures.EXPECTED` before the runs, found on simulated signals."""
 
 from __future__ import annotations
 
 import pytest
 
-from exudyn_gearbox.fault_signatures import EXPECTED, line_frequency, run_fault_cases
+from exudyn_gearbox.report.fault_signatures import EXPECTED, line_frequency, run_fault_cases
 from exudyn_gearbox.parameters import load_parameters
 
 
@@ -40,7 +40,7 @@ def test_stiffness_dips_by_hand():
     Hz, 1e5 samples/s): dips 1/30 s apart to the sample, deficit 0.1."""
     import numpy as np
 
-    from exudyn_gearbox.fault_signatures import stiffness_dips
+    from exudyn_gearbox.report.fault_signatures import stiffness_dips
 
     fs, f_m = 1e5, 690.0
     t = np.arange(int(0.2 * fs)) / fs
@@ -57,7 +57,7 @@ def test_crack_signature_found():
     """Pinion tooth 0, half the deepest crack at 45 deg, the default set's e_m; 1.0 s with the
     first 0.2 s dropped (at 0.6 s the start-up transient still raises the healthy run's lines
     at f_m +- 2 f_r1 above a tenth of the cracked run's)."""
-    from exudyn_gearbox.fault_signatures import CRACK_EXPECTED, run_crack_case
+    from exudyn_gearbox.report.fault_signatures import CRACK_EXPECTED, run_crack_case
 
     ev = run_crack_case(load_parameters("default"), t_end=1.0)
     assert [ln["name"] for ln in ev["lines"]] == [n.replace("f_r", "f_r1") for n in CRACK_EXPECTED["lines"]]

@@ -13,6 +13,7 @@ from scipy import integrate, optimize
 
 from exudyn_gearbox.parameters import load_parameters
 from exudyn_gearbox.physics import mesh_stiffness as ms
+from exudyn_gearbox.physics import mesh_table as mt
 from exudyn_gearbox.physics.gear_geometry import GearPairGeometry
 
 # the figures below are for the printed (base-circle) tooth
@@ -26,7 +27,7 @@ THETA_P = 2.0 * math.pi / GEAR.teeth_pinion
 
 @pytest.fixture(scope="module")
 def table():
-    return ms.build_mesh_stiffness_table(GEAR, **MODEL)
+    return mt.build_mesh_stiffness_table(GEAR, **MODEL)
 
 
 def _member(member):
@@ -175,7 +176,7 @@ def test_tooth_torsion_share(table):
     """k_tau does not vanish at theta = 0; it lowers the nominal mean k by about 3 %."""
     c = ms.tooth_compliances(GEAR, "pinion", 0.4, 0.0, tooth_model="base")
     assert c["torsion"] > 0
-    without = ms.build_mesh_stiffness_table(GEAR, tooth_model="base", tooth_torsion=False)
+    without = mt.build_mesh_stiffness_table(GEAR, tooth_model="base", tooth_torsion=False)
     ratio = table.nominal_summary()["mean_n_per_m"] / without.nominal_summary()["mean_n_per_m"]
     assert 0.95 < ratio < 0.99
 
@@ -189,7 +190,7 @@ def test_root_model_moves_the_clamp():
         base = ms.tooth_compliances(GEAR, member, roll, tooth_model="base")["bending"]
         root = ms.tooth_compliances(GEAR, member, roll, tooth_model="root")["bending"]
         assert (root < base) == stiffer
-    t_root = ms.build_mesh_stiffness_table(GEAR, tooth_model="root", tooth_torsion=MODEL["tooth_torsion"])
+    t_root = mt.build_mesh_stiffness_table(GEAR, tooth_model="root", tooth_torsion=MODEL["tooth_torsion"])
     k_dir = ms.mesh_stiffness_direct(GEAR, 0.37, 3e-5, 1e-3, tooth_model="root", tooth_torsion=MODEL["tooth_torsion"])
     assert t_root.stiffness(0.37, 3e-5, 1e-3) == pytest.approx(k_dir, rel=1e-7)
 
@@ -230,7 +231,7 @@ def test_contact_roll_shift_by_intersection(delta_a):
 @pytest.mark.parametrize("delta_a", [-1e-4, -3e-5, 0.0, 2e-5, 1e-4])
 def test_compiled_contact_geometry_matches_reference(table, delta_a):
     """The kernels' compiled contact geometry against GearPairGeometry (the reference)."""
-    loa, lo, shift = ms._operating(table.kernel_data(), delta_a)
+    loa, lo, shift = mt._operating(table.kernel_data(), delta_a)
     assert loa == pytest.approx(GEO.line_of_action_length(delta_a), rel=1e-14)
     assert lo == pytest.approx(GEO.start_roll_pinion(delta_a), rel=1e-13)
     ref_shift = GEO.operating_pressure_angle(delta_a) - GEO.operating_pressure_angle()
@@ -241,7 +242,7 @@ def test_compiled_contact_geometry_matches_reference(table, delta_a):
 def test_contact_pairs_count_the_kernel_mask(table):
     data = table.kernel_data()
     phase, da, _ = _random_points(500, 11)
-    bits = [bin(ms.contact_mask_kernel(p, d, data) & ((1 << 28) - 1)).count("1")
+    bits = [bin(mt.contact_mask_kernel(p, d, data) & ((1 << 28) - 1)).count("1")
             for p, d in zip(phase, da)]
     np.testing.assert_array_equal(table.contact_pairs(phase, da), bits)
 
@@ -330,7 +331,7 @@ def test_table_refinement_is_fourth_order(direct_reference):
     phase, da, theta, ref = direct_reference
     errs = []
     for n in (65, 129):
-        t = ms.build_mesh_stiffness_table(GEAR, n_grid=n, **MODEL)
+        t = mt.build_mesh_stiffness_table(GEAR, n_grid=n, **MODEL)
         err = np.max(np.abs(t.stiffness(phase, da, theta) / ref - 1.0))
         assert err < t.interpolation_error_bound
         errs.append(err)
@@ -358,9 +359,9 @@ def test_decoupled_baseline_is_the_same_function(table):
 def test_build_is_fast_and_cached():
     gear = replace(GEAR, face_width=25e-3)
     t0 = time.perf_counter()
-    t1 = ms.build_mesh_stiffness_table(gear, **MODEL)
+    t1 = mt.build_mesh_stiffness_table(gear, **MODEL)
     assert time.perf_counter() - t0 < 2.0
-    assert ms.build_mesh_stiffness_table(gear, **MODEL) is t1
+    assert mt.build_mesh_stiffness_table(gear, **MODEL) is t1
     with pytest.raises(ValueError):
         t1.roll_pinion[0] = 0.0                  # cached arrays are read-only
 
@@ -374,22 +375,22 @@ def test_vectorised_table_evaluation_and_frozen_mask(table):
     assert data.dtype == np.float64 and data.ndim == 1 and data.flags.c_contiguous
     phase, da, theta = _random_points(5000, 3)
     ref = table.stiffness(phase, da, theta)
-    got = np.array([ms.mesh_stiffness_kernel(p, d, t, data, -1) for p, d, t in zip(phase, da, theta)])
+    got = np.array([mt.mesh_stiffness_kernel(p, d, t, data, -1) for p, d, t in zip(phase, da, theta)])
     np.testing.assert_allclose(got, ref, rtol=1e-13, atol=0)
     # a mask taken at the same point gives the same value
     for p, d, t in zip(phase[:200], da[:200], theta[:200]):
-        m = ms.contact_mask_kernel(p, d, data)
-        assert ms.mesh_stiffness_kernel(p, d, t, data, m) == pytest.approx(
-            ms.mesh_stiffness_kernel(p, d, t, data, -1), rel=1e-15)
+        m = mt.contact_mask_kernel(p, d, data)
+        assert mt.mesh_stiffness_kernel(p, d, t, data, m) == pytest.approx(
+            mt.mesh_stiffness_kernel(p, d, t, data, -1), rel=1e-15)
 
 
 def test_kernel_nan_outside_range(table):
     data = table.kernel_data()
     for da in (1.0001e-4, -1.5e-4, math.nan, math.inf):
-        assert math.isnan(ms.mesh_stiffness_kernel(0.3, da, 0.0, data, -1))
-        assert math.isnan(ms.mesh_stiffness_kernel(0.3, da, 0.0, data, 3))
-        assert ms.contact_mask_kernel(0.3, da, data) == -1
-    assert math.isfinite(ms.mesh_stiffness_kernel(0.3, 1e-4, 0.0, data, -1))
+        assert math.isnan(mt.mesh_stiffness_kernel(0.3, da, 0.0, data, -1))
+        assert math.isnan(mt.mesh_stiffness_kernel(0.3, da, 0.0, data, 3))
+        assert mt.contact_mask_kernel(0.3, da, data) == -1
+    assert math.isfinite(mt.mesh_stiffness_kernel(0.3, 1e-4, 0.0, data, -1))
 
 
 def test_mask_bits(table):
@@ -397,13 +398,13 @@ def test_mask_bits(table):
     n_lo = table.pair_index_min
     pair_bits = (1 << 28) - 1
     # phase 0.3: pairs n = 0 and n = 1 in contact; phase 0.9: only n = 0
-    assert ms.contact_mask_kernel(0.3, 0.0, data) & pair_bits == (1 << -n_lo) | (1 << (1 - n_lo))
-    assert ms.contact_mask_kernel(0.9, 0.0, data) & pair_bits == 1 << -n_lo
-    assert ms.contact_mask_kernel(0.1, 0.0, data) & ms.MASK_FLAG_FIRST_QUARTER
-    assert ms.contact_mask_kernel(0.9, 0.0, data) & ms.MASK_FLAG_LAST_QUARTER
+    assert mt.contact_mask_kernel(0.3, 0.0, data) & pair_bits == (1 << -n_lo) | (1 << (1 - n_lo))
+    assert mt.contact_mask_kernel(0.9, 0.0, data) & pair_bits == 1 << -n_lo
+    assert mt.contact_mask_kernel(0.1, 0.0, data) & mt.MASK_FLAG_FIRST_QUARTER
+    assert mt.contact_mask_kernel(0.9, 0.0, data) & mt.MASK_FLAG_LAST_QUARTER
     # a mask without flags selects pairs at the wrapped phase exactly
     only_n1 = 1 << (1 - n_lo)
-    k1 = ms.mesh_stiffness_kernel(0.3, 0.0, 0.0, data, only_n1)
+    k1 = mt.mesh_stiffness_kernel(0.3, 0.0, 0.0, data, only_n1)
     rho = GEO.start_roll_pinion() + 1.3 * THETA_P
     assert k1 == pytest.approx(ms.pair_stiffness_direct(GEAR, rho, **MODEL), rel=1e-7)
 
@@ -413,19 +414,19 @@ def test_frozen_mask_across_period_boundary(table):
     the kernel unwraps it and keeps the old pair only (the new pair is not added)."""
     data = table.kernel_data()
     start = GEO.start_roll_pinion()
-    mask = ms.contact_mask_kernel(0.99, 0.0, data)
-    got = ms.mesh_stiffness_kernel(0.004, 0.0, 0.0, data, mask)
+    mask = mt.contact_mask_kernel(0.99, 0.0, data)
+    got = mt.mesh_stiffness_kernel(0.004, 0.0, 0.0, data, mask)
     assert got == pytest.approx(ms.pair_stiffness_direct(GEAR, start + 1.004 * THETA_P, **MODEL), rel=1e-7)
     # unwrapped phase gives the same
-    assert ms.mesh_stiffness_kernel(1.004, 0.0, 0.0, data, mask) == pytest.approx(got, rel=1e-14)
+    assert mt.mesh_stiffness_kernel(1.004, 0.0, 0.0, data, mask) == pytest.approx(got, rel=1e-14)
     # frozen beyond the end of contact: a pair past the pinion tip is still summed
     eps = GEO.contact_ratio()
-    mask = ms.contact_mask_kernel(eps - 1.0 - 0.01, 0.0, data)
+    mask = mt.contact_mask_kernel(eps - 1.0 - 0.01, 0.0, data)
     p = eps - 1.0 + 0.01
-    got = ms.mesh_stiffness_kernel(p, 0.0, 0.0, data, mask)
+    got = mt.mesh_stiffness_kernel(p, 0.0, 0.0, data, mask)
     ref = sum(ms.pair_stiffness_direct(GEAR, start + (p + n) * THETA_P, **MODEL) for n in (0, 1))
     assert got == pytest.approx(ref, rel=1e-7)
-    assert ms.mesh_stiffness_kernel(p, 0.0, 0.0, data, -1) < 0.6 * got
+    assert mt.mesh_stiffness_kernel(p, 0.0, 0.0, data, -1) < 0.6 * got
 
 
 @numba.njit
@@ -433,8 +434,8 @@ def _kernel_loop(n, data):
     s = 0.0
     for i in range(n):
         p = (i * 0.000123) % 1.0
-        m = ms.contact_mask_kernel(p, 0.0, data)
-        s += ms.mesh_stiffness_kernel(p, 1e-5 * math.sin(i * 0.01), 1e-4, data, m)
+        m = mt.contact_mask_kernel(p, 0.0, data)
+        s += mt.mesh_stiffness_kernel(p, 1e-5 * math.sin(i * 0.01), 1e-4, data, m)
     return s
 
 

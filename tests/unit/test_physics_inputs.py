@@ -188,7 +188,7 @@ def test_the_element_count_is_bounded_and_named():
 
 
 def test_mass_blocks_are_found_in_linear_time():
-    from exudyn_gearbox.model.equations import coupled_blocks
+    from exudyn_gearbox.model.linear_structure import coupled_blocks
 
     blocks = [np.ones((3, 3)), np.ones((1, 1)), np.eye(2) + np.diag([1.0], 1)]  # the last: a chain
     matrix = np.zeros((6, 6))

@@ -19,12 +19,8 @@ from exudyn_gearbox.parameters import load_parameters
 from exudyn_gearbox.parameters.core import ToothCrack
 from exudyn_gearbox.physics import tooth_crack as tc
 from exudyn_gearbox.physics.gear_geometry import GearPairGeometry
-from exudyn_gearbox.physics.mesh_stiffness import (
-    _gauss_components,
-    build_mesh_stiffness_table,
-    compute_mesh_stiffness_table,
-    tooth_compliances,
-)
+from exudyn_gearbox.physics.mesh_stiffness import gauss_components, tooth_compliances
+from exudyn_gearbox.physics.mesh_table import build_mesh_stiffness_table, compute_mesh_stiffness_table
 from exudyn_gearbox.simulation import with_overrides
 
 BASE = load_parameters("default")
@@ -81,7 +77,7 @@ def test_table_against_direct_integration_and_monotone_in_depth(tooth_model):
     for fraction in (0.0, 0.3, 0.6, 1.0):
         h_q = h0 - fraction * tc.max_crack_depth(g, "pinion", nu, tooth_model) * math.sin(nu)
         d = tooth_compliances(g, "pinion", roll, tooth_model=tooth_model, crack_heights=(h_q, h0))
-        gc = _gauss_components(g, geom, "pinion", np.array([roll]), tooth_model, crack_heights=(h_q, h0))[:, 0]
+        gc = gauss_components(g, geom, "pinion", np.array([roll]), tooth_model, crack_heights=(h_q, h0))[:, 0]
         total_gauss = gc[0] + gc[3] + gc[4] + gc[6]
         total = d["bending"] + d["shear"] + d["axial"] + d["fillet"]
         assert total_gauss == pytest.approx(total, rel=1e-7)

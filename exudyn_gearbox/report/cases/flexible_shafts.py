@@ -158,23 +158,29 @@ def evaluate(ctx, outputs) -> CaseResult:
     return CaseResult(ID, TITLE, CLAIM, verdict(list(checks.values())), summary, findings, tables, metrics=metrics)
 
 
+#: Rows of the rigid-against-beam figure: (rigid run, beam run) of one mesh geometry.
+SPECTRA_PAIRS = (("rigid, paper geometry", "beam, paper geometry"), ("rigid, consistent", "beam, consistent"))
+
+
 def plot_spectra(time_runs: dict, out_dir: Path) -> str:
-    """a_r1 spectra of the coupled runs, rigid against beam shafts, f_m harmonics marked."""
-    pairs = (("rigid, paper geometry", "beam, paper geometry"), ("rigid, consistent", "beam, consistent"))
-    fig, axes = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
-    for ax, labels in zip(axes, pairs):
-        for label, colour, width in zip(labels[::-1], ("tab:red", "tab:blue"), (0.5, 0.8)):  # rigid on top
-            r = time_runs[label]
-            ax.semilogy(r["spectrum_hz"], r["spectrum_a_r1"], color=colour, lw=width, label=label)
+    """a_r1 spectra [m/s^2] of the coupled runs, rigid (left) and beam shafts (right) side by
+    side on one logarithmic scale per row, f_m harmonics marked: drawn over each other, the
+    rigid trace hid the beam's lines, 10 to 100 times lower."""
+    fig, axes = plt.subplots(len(SPECTRA_PAIRS), 2, figsize=(11, 6.5), sharex=True, sharey="row", squeeze=False)
+    for row, labels in zip(axes, SPECTRA_PAIRS):
         f_m = time_runs[labels[0]]["mesh_frequency_hz"]
-        for k in range(1, int(shafts_runs.SPECTRUM_MAX_HZ // f_m) + 1):
-            ax.axvline(k * f_m, color="0.6", lw=0.6, ls="--", zorder=0)
-        ax.set_ylabel("a_r1 amplitude [m/s^2]")
-        ax.set_ylim(bottom=1e-3)
-        ax.legend(loc="upper right", fontsize=8)
-        ax.grid(True, which="major", alpha=0.3)
-    axes[-1].set_xlabel("frequency [Hz]  (dashed: harmonics of the mesh frequency f_m)")
-    axes[-1].set_xlim(0.0, shafts_runs.SPECTRUM_MAX_HZ)
+        for ax, label, colour in zip(row, labels, ("tab:blue", "tab:red")):
+            r = time_runs[label]
+            ax.semilogy(r["spectrum_hz"], r["spectrum_a_r1"], color=colour, lw=0.7, label=label)
+            for k in range(1, int(shafts_runs.SPECTRUM_MAX_HZ // f_m) + 1):
+                ax.axvline(k * f_m, color="0.6", lw=0.6, ls="--", zorder=0)
+            ax.set_ylim(bottom=1e-3)
+            ax.legend(loc="upper right", fontsize=8)
+            ax.grid(True, which="major", alpha=0.3)
+        row[0].set_ylabel("a_r1 amplitude [m/s^2]")
+    for ax in axes[-1]:
+        ax.set_xlabel("frequency [Hz]  (dashed: f_m harmonics)")
+        ax.set_xlim(0.0, shafts_runs.SPECTRUM_MAX_HZ)
     fig.tight_layout()
     return save(fig, out_dir, "spectra_rigid_vs_beam.png")
 
@@ -187,5 +193,6 @@ def render(ctx, outputs, result) -> list[Figure]:
     return [Figure("campbell_flexible.png", "Campbell diagram of the flexible set (beam shafts): natural frequencies "
                    "over the input speed, mesh frequency and harmonics (red), shaft speeds (blue, green)."),
             Figure(plot_spectra(outputs[TIME]["variants"], ctx.out_dir),
-                   "Spectra of a_r1, coupled runs at 30 Hz: rigid (blue) against beam shafts (red), with the "
-                   "paper's geometry (top) and the consistent one (bottom); dashed lines: f_m harmonics.")]
+                   "Spectra of a_r1, coupled runs at 30 Hz: rigid shafts (left, blue) and beam shafts (right, red) "
+                   "on one scale per row, with the paper's geometry (top) and the consistent one (bottom); dashed "
+                   "lines: f_m harmonics.")]

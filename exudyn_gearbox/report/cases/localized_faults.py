@@ -1,7 +1,7 @@
 """Generic case: localized faults (issue 13, ``docs/faults.md``).
 
 One entry per fault, each with its expected signature stated before it is checked on the
-simulated signal (:mod:`exudyn_gearbox.fault_signatures`):
+simulated signal (:mod:`exudyn_gearbox.report.fault_signatures`):
 
 * outer-race spall on bearing 1: squared-envelope-spectrum lines at BPFO, 2 BPFO, 3 BPFO;
 * inner-race spall: BPFI with f_r sidebands, and f_r;
@@ -47,9 +47,9 @@ def _plain(ev: dict) -> dict:
 
 def run_localized_faults(params, t_end: float, dt: float) -> dict:
     """The fault runs (numpy backend, step ``dt`` [s], ``t_end`` [s] each): the bearing-1 spalls
-    at the fault cases' operating point (:func:`~exudyn_gearbox.fault_signatures.run_fault_cases`)
-    and the cracked pinion tooth at the set's own (:func:`~exudyn_gearbox.fault_signatures.run_crack_case`)."""
-    from exudyn_gearbox.fault_signatures import run_crack_case, run_fault_cases
+    at the fault cases' operating point (:func:`~exudyn_gearbox.report.fault_signatures.run_fault_cases`)
+    and the cracked pinion tooth at the set's own (:func:`~exudyn_gearbox.report.fault_signatures.run_crack_case`)."""
+    from exudyn_gearbox.report.fault_signatures import run_crack_case, run_fault_cases
     from exudyn_gearbox.simulation import with_overrides
 
     start = _time.perf_counter()

@@ -134,7 +134,8 @@ def static_delta_a(params) -> dict:
     """Static Delta a [um] from the gear centres and from the inner-ring means, and theta [urad]."""
     from exudyn_gearbox.model.equations import auxiliary_outputs
     from exudyn_gearbox.model.linearization import static_equilibrium
-    from exudyn_gearbox.model.system import build_system, centres_angle
+    from exudyn_gearbox.model.system import build_system
+    from exudyn_gearbox.physics.gear_geometry import centres_angle
     from exudyn_gearbox.physics.coupling import gear_centre_distance_error
 
     s = build_system(params)

@@ -119,7 +119,7 @@ def impulse_spacing(x: np.ndarray, fs: float, band: tuple[float, float], rate_hz
     period, whatever modulates the impulses' strength (the load zone, for an inner-race spall).
     ``prominence`` is that autocorrelation over the largest at lags beyond 1.5 spacings up to 4.
     """
-    from exudyn_gearbox.analysis import analytic_band
+    from exudyn_gearbox.analysis.envelope import analytic_band
 
     env = np.abs(analytic_band(x, fs, band))
     env = env - env.mean()
@@ -137,7 +137,7 @@ def impulse_spacing(x: np.ndarray, fs: float, band: tuple[float, float], rate_hz
 
 def envelope_of(result, channel: str, band=(2000.0, 6000.0), t_start: float = 0.2):
     """Squared envelope spectrum of ``channel`` in ``band`` [Hz] after ``t_start`` [s]."""
-    from exudyn_gearbox.analysis import envelope_spectrum
+    from exudyn_gearbox.analysis.envelope import envelope_spectrum
 
     keep = result.time >= t_start - 1e-12
     return envelope_spectrum(np.asarray(result[channel][keep]), result.sample_rate, band, channel=channel,
@@ -159,7 +159,7 @@ def evaluate(result, location: str, bearing: int = 1, shaft: str = "f_r1", band=
         ``threshold`` (the detection factor), ``impulses`` (:func:`impulse_spacing`),
         ``pass`` (every line detected and the impulse spacing within 2 %) and ``ses``.
     """
-    from exudyn_gearbox.analysis import detection_factor, line_amplitude, local_floor
+    from exudyn_gearbox.analysis.lines import detection_factor, line_amplitude, local_floor
 
     channel = f"a_r{bearing}"
     meta = result.metadata
@@ -240,7 +240,7 @@ def crack_parameters(params, member: str = "pinion", tooth: int = 0, depth_fract
 def _lines_of(spectrum, names, shaft: str, metadata: dict, healthy=None) -> list[dict]:
     """Amplitude, local floor, SNR and rise over ``healthy`` of each named line (``f_r``: the
     speed ``shaft``) in an amplitude spectrum."""
-    from exudyn_gearbox.analysis import line_amplitude, local_floor
+    from exudyn_gearbox.analysis.lines import line_amplitude, local_floor
     from exudyn_gearbox.sweep.features import parse_line
 
     floor = local_floor(spectrum.amplitude, 50)
@@ -294,7 +294,7 @@ def evaluate_crack(result, healthy, shaft: str = "f_r1", channel: str = "a_r1", 
         (:func:`impulse_spacing` of the cracked minus the healthy ``channel`` in ``band``);
         ``pass``.
     """
-    from exudyn_gearbox.analysis import detection_factor
+    from exudyn_gearbox.analysis.lines import detection_factor
 
     meta = result.metadata
     f_r = float(meta["input_speed_hz" if shaft == "f_r1" else "output_speed_hz"])
