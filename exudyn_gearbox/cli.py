@@ -12,108 +12,24 @@ import json
 import math
 import os
 import sys
-import threading
 import time
 from pathlib import Path
 
 from exudyn_gearbox.backends import ALL_METHODS, BACKENDS, REGISTRY, resolve_options
 from exudyn_gearbox.contact import CHANNELS as CONTACT_CHANNELS
 from exudyn_gearbox.errors import GearboxError
-from exudyn_gearbox.runtime import duration_text
+from exudyn_gearbox.progress import Progress
+from exudyn_gearbox.summary import (
+    SUMMARY_MEAN,
+    SUMMARY_RMS,
+    peak_line,
+    process_timing,
+    simulation_summary,
+)
 
 EXIT_USAGE = 2
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, what a shell reports for a writer whose reader left
 OUT_SUFFIXES = (".npz", ".csv")
-
-
-class Progress:
-    """A progress bar on stderr that appears once a run has taken ``delay`` seconds.
-
-    Backends call it with the fraction done. Used as a context manager it also redraws the bar
-    every ``HEARTBEAT_TTY_S`` (terminal) or ``HEARTBEAT_LOG_S`` (log file) seconds from a
-    thread, so that a solver that reports rarely (scipy's Radau: every 1 % of simulated time)
-    still shows that it is running. ``expected_s`` [s], if known, is shown beside the elapsed
-    time.
-    """
-
-    HEARTBEAT_TTY_S = 1.0
-    HEARTBEAT_LOG_S = 5.0
-
-    def __init__(self, label: str, enabled: bool = True, delay: float = 1.0, expected_s: float | None = None,
-                 rate=None, method: str = ""):
-        self.label = label
-        self.enabled = enabled
-        self.delay = delay
-        self.expected_s = expected_s
-        self.rate = rate  # a runtime.RunRate: the run rates itself (adaptive solvers)
-        self.method = method
-        self.announced = False
-        self.start = time.perf_counter()
-        self.last_bucket = -1
-        self.fraction = 0.0
-        self._lock = threading.Lock()
-        self._stop = threading.Event()
-        self._thread = None
-
-    def __call__(self, fraction: float) -> None:
-        self.fraction = fraction
-        if self.rate is not None:
-            self._rate(fraction)
-        self._draw(fraction, redraw=False)
-
-    def _rate(self, fraction: float) -> None:
-        """Feed the run's own rate; announce a long run once, and show the same figure."""
-        from exudyn_gearbox.runtime import LONG_RUN_S, long_run_notice
-
-        self.rate.report(fraction)
-        estimate = self.rate.estimate()
-        if estimate is None:
-            return
-        self.expected_s = estimate.wall_s
-        if not self.announced and self.enabled and estimate.wall_s > LONG_RUN_S:
-            self.announced = True
-            with self._lock:
-                lead = "\n" if sys.stderr.isatty() and self.last_bucket >= 0 else ""
-                sys.stderr.write(lead + long_run_notice(estimate, self.method) + "\n")
-                sys.stderr.flush()
-                self.last_bucket = -1
-
-    def _draw(self, fraction: float, redraw: bool) -> None:
-        if not self.enabled:
-            return
-        elapsed = time.perf_counter() - self.start
-        if elapsed < self.delay and fraction < 1.0:
-            return
-        tty = sys.stderr.isatty()
-        bucket = int(fraction * (50 if tty else 10))
-        with self._lock:
-            if bucket == self.last_bucket and not redraw:
-                return
-            self.last_bucket = bucket
-            bar = "#" * int(fraction * 30)
-            expected = f" of about {duration_text(self.expected_s)}" if self.expected_s else ""
-            line = f"{self.label} [{bar:<30}] {fraction * 100:5.1f}% {elapsed:6.1f} s{expected}"
-            sys.stderr.write(("\r" + line) if tty else (line + "\n"))
-            if tty and fraction >= 1.0:
-                sys.stderr.write("\n")
-            sys.stderr.flush()
-
-    def _beat(self) -> None:
-        interval = self.HEARTBEAT_TTY_S if sys.stderr.isatty() else self.HEARTBEAT_LOG_S
-        while not self._stop.wait(interval):
-            if self.fraction < 1.0:
-                self._draw(self.fraction, redraw=True)
-
-    def __enter__(self) -> Progress:
-        if self.enabled:
-            self._thread = threading.Thread(target=self._beat, name="progress", daemon=True)
-            self._thread.start()
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join()
 
 
 def _json_default(obj):
@@ -258,96 +174,6 @@ def cmd_info(args) -> int:
 
 
 # --- simulate ----------------------------------------------------------------------------
-SUMMARY_RMS = ("a_r1", "delta_a", "misalignment")
-SUMMARY_MEAN = ("delta_a", "misalignment", "mesh_stiffness", "mesh_force")
-
-
-
-def simulation_summary(result, transient: float | None = None, n_peaks: int = 10, timing: dict | None = None) -> dict:
-    """The summary dict of ``simulate --json``; ``units`` gives the unit of every channel in
-    ``rms`` and ``mean``, each peak carries its amplitude's ``unit``. ``timing`` (keys
-    ``wall_time_s``, ``compile_time_s``, ``loop_time_s`` [s]) replaces the run's own times,
-    e.g. by the whole process's (:func:`process_timing`)."""
-    from exudyn_gearbox.signal import default_transient
-
-    from exudyn_gearbox.contact import contact_statistics, contact_warnings
-
-    meta = result.metadata
-    t_start = default_transient(float(result.time[-1])) if transient is None else transient
-    spec = result.spectrum("a_r1", t_start=t_start)
-    contact = contact_statistics(result, t_start)
-    unresolved = mesh_unresolved_line(spec.resolution, meta.get("mesh_frequency_hz"))
-    return {
-        "parameter_set": meta.get("parameter_set"),
-        "backend": meta.get("backend"),
-        "solver": meta.get("solver"),
-        "coupling": meta.get("coupling"),
-        "input_speed_hz": meta.get("input_speed_hz"),
-        "mesh_frequency_hz": meta.get("mesh_frequency_hz"),
-        "t_end_s": meta.get("t_end_s"),
-        "dt_s": meta.get("dt_s"),
-        "steps": meta.get("steps"),
-        **{key: meta.get(key) for key in TIMING_KEYS},
-        **(timing or {}),
-        "transient_s": t_start,
-        "rms": {name: result.rms(name, t_start) for name in SUMMARY_RMS},
-        "mean": {name: float(result.after(t_start)[name].mean()) for name in SUMMARY_MEAN},
-        "units": {name: result.unit(name) for name in dict.fromkeys(SUMMARY_RMS + SUMMARY_MEAN)},
-        "frequency_resolution_hz": spec.resolution,
-        "peaks": [] if unresolved else spec.peaks(n_peaks),
-        "peaks_note": unresolved,
-        "bearing_frequencies_hz": meta.get("bearing_frequencies_hz"),
-        **contact,
-        "warnings": contact_warnings(contact),
-        "note": meta.get("note"),
-    }
-
-
-TIMING_KEYS = ("wall_time_s", "compile_time_s", "loop_time_s")
-
-
-def process_timing(loop_s: float) -> dict:
-    """The process's own times [s]: wall time since it started, time in numba's compiler
-    (compiling or loading compiled code, every run of the process included) and ``loop_s``,
-    the time its integration loops took (probe runs included)."""
-    from exudyn_gearbox._compiled import compile_seconds
-    from exudyn_gearbox.runtime import process_seconds
-
-    return {"wall_time_s": process_seconds(), "compile_time_s": compile_seconds(), "loop_time_s": float(loop_s)}
-
-
-def peak_line(peak: dict, resolution_hz: float, input_speed_hz: float, mesh_frequency_hz: float) -> str:
-    """One spectral peak, each number rounded to what the frequency resolution supports.
-
-    The line lies within half a bin (``resolution_hz`` / 2) of the peak bin, so the frequency
-    is printed +- that, and the order (F / f_r1) and the multiple of f_m to the digit their
-    share of it supports.
-    """
-    from exudyn_gearbox.signal import round_to_uncertainty
-
-    half = 0.5 * resolution_hz
-    f = peak["freq_hz"]
-    freq = round_to_uncertainty(f, half)
-    order = round_to_uncertainty(f / input_speed_hz, half / input_speed_hz)
-    multiple = round_to_uncertainty(f / mesh_frequency_hz, half / mesh_frequency_hz)
-    return (f"  {freq:>7} Hz +- {half:.2g} Hz  (order {order}, {multiple} f_m)  "
-            f"{peak['amplitude']:.4g} {peak['unit']}")
-
-
-def mesh_unresolved_line(resolution_hz: float, mesh_frequency_hz: float | None) -> str | None:
-    """The line printed instead of the spectral peaks when the spectrum's ``resolution_hz`` [Hz]
-    is too coarse to tell f_m [Hz] from 0 Hz and 2 f_m (fewer than
-    :data:`~exudyn_gearbox.signal.LINE_SEPARATION_BINS` bins apart), with the signal length
-    that resolves it; None when it is resolved (or f_m is not known)."""
-    from exudyn_gearbox.signal import LINE_SEPARATION_BINS
-
-    if not mesh_frequency_hz or LINE_SEPARATION_BINS * resolution_hz <= mesh_frequency_hz:
-        return None
-    return (f"spectral peaks of a_r1: none listed: the run is too short to resolve f_m = {mesh_frequency_hz:.5g} Hz "
-            f"(frequency resolution {resolution_hz:.3g} Hz, more than f_m / {LINE_SEPARATION_BINS:g}); that needs "
-            f">= {LINE_SEPARATION_BINS / mesh_frequency_hz:.3g} s of signal after the transient: a longer --t-end")
-
-
 def _print_simulation_text(summary: dict) -> None:
     parts = [f"{summary[key]:.3g} s {label}" for key, label in
              (("loop_time_s", "integrating"), ("compile_time_s", "compiling or loading compiled code"))

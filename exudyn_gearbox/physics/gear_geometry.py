@@ -209,7 +209,8 @@ class GearPairGeometry:
 
     # ------------------------------------------------------------------ required API
     def operating_pressure_angle(self, delta_a: float = 0.0) -> float:
-        """Operating pressure angle alpha' = arccos((r_b1 + r_b2) / (a + Delta a)) (Eq. 21: r_b1 + r_b2 = a cos(alpha)) [rad].
+        """Operating pressure angle alpha' = arccos((r_b1 + r_b2) / (a + Delta a)) [rad]
+        (Eq. 21, with r_b1 + r_b2 = a cos(alpha)).
 
         Parameters
         ----------

@@ -4,7 +4,7 @@ f_m from 0 Hz and 2 f_m says so instead of listing peaks such as "0 Hz +- 2.2e+0
 
 import pytest
 
-from exudyn_gearbox.cli import mesh_unresolved_line, peak_line
+from exudyn_gearbox.summary import mesh_unresolved_line, peak_line
 from exudyn_gearbox.signal import round_to_uncertainty
 
 F_M = 690.0  # [Hz], default set at 30 Hz

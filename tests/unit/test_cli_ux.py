@@ -20,7 +20,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from exudyn_gearbox.cli import Progress, build_parser, main, peak_line
+from exudyn_gearbox.cli import build_parser, main
+from exudyn_gearbox.progress import Progress
+from exudyn_gearbox.summary import peak_line
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -100,7 +102,10 @@ def test_closed_stdout_pipe_exits_quietly():
                               stderr=subprocess.PIPE, text=True, timeout=120)
     finally:
         os.close(write_end)
-    assert proc.stderr == ""
+    from exudyn_gearbox.cli import COMPILE_NOTICE
+
+    # nothing but, on a cache that lacks the table kernels, the one-line compile notice
+    assert [line for line in proc.stderr.splitlines() if line != COMPILE_NOTICE] == [], proc.stderr
     assert proc.returncode == 128 + 13  # 128 + SIGPIPE, as a shell reports it
 
 
