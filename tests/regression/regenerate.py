@@ -9,9 +9,8 @@ with a message saying why the numbers changed.
 
 On another CPU (or another numba, numpy or libm build) the printed differences are not zero:
 numba compiles for the host CPU and libm may round transcendental functions differently, so
-expect relative differences up to about 1e-13, and up to about 1e-9 in the case whose teeth
-separate (measured between two machines, and with ``NUMBA_CPU_NAME=generic``:
-test_regression.py), below the test's tolerances (1e-10; 1e-7 for that case). Such
+expect relative differences up to about 1e-13 (measured between two machines, and with
+``NUMBA_CPU_NAME=generic``: test_regression.py), far below the test's tolerance, 1e-10. Such
 differences are no reason to regenerate. Regenerate only after an intended change of the
 physics or the integrator, on any machine, and review the differences it prints first.
 """

@@ -1,18 +1,15 @@
 """Golden arrays: the code against its own reviewed past output (see cases.py).
 
-Tolerances, relative to each array's largest magnitude, from measured cross-machine
+Tolerance, relative to each array's largest magnitude, from measured cross-machine
 differences. Identical code reproduces the arrays to the last bit on the machine that stored
 them, but not on another: numba compiles for the host CPU (fused multiply-adds, vectorised
 reductions), and numpy and libm builds round some functions differently in the last bit.
-Measured on 2026-12-23 between the arrays stored on the previous development machine and this
-one (and, identically, with numba's code for a generic x86-64 target, ``NUMBA_CPU_NAME=generic``):
-
-* runs without tooth separation and the mesh table: at most 3.5e-14 (a run's sensitivity to
-  round-off: a change of e_o by 1 to 3 ulps moves them by 3e-14 to 1.2e-13 over 0.03 s).
-  Tolerance :data:`RTOL` = 1e-10, about 1000 times that;
-* the run whose teeth separate and strike their back flanks (``rk4_separation_30hz``): at most
-  6.3e-10. A contact that opens or closes within a different RK4 stage on the two machines
-  moves the response by far more than round-off alone does; tolerance 1e-7, 160 times that.
+Measured on 2026-12-23, the same code on the previous development machine (the stored arrays)
+and on this one: at most 3.5e-14 (the separating case 1.6e-14); numba's code for a generic
+x86-64 target (``NUMBA_CPU_NAME=generic``) gave the same figures. A run's own sensitivity to
+round-off is of that order: a change of e_o by 1 to 3 ulps moves the channels by 3e-14 to
+1.2e-13 over 0.03 s, with and without tooth separation. :data:`RTOL` = 1e-10 is about 1000
+times that.
 
 Any change of the physics or the integrator moves the arrays by far more (a one-term change of
 the mesh force: 1e-3 and more).
@@ -34,7 +31,6 @@ from cases import CASES, run_case  # noqa: E402
 
 DATA = Path(__file__).resolve().parent / "data"
 RTOL = 1e-10
-RTOL_BY_CASE = {"rk4_separation_30hz": 1e-7}
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -48,8 +44,7 @@ def test_matches_stored_arrays(case):
             ref = old[key]
             scale = max(np.max(np.abs(ref)), 1e-300)
             diff = np.max(np.abs(new[key] - ref)) / scale
-            tolerance = RTOL_BY_CASE.get(case, RTOL)
-            assert diff <= tolerance, f"{case}/{key}: relative difference {diff:.3g} > {tolerance:.0e}"
+            assert diff <= RTOL, f"{case}/{key}: relative difference {diff:.3g} > {RTOL:.0e}"
 
 
 @pytest.mark.parametrize("case", [c for c in CASES if c.startswith("rk4")])
