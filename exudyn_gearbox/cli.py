@@ -18,6 +18,7 @@ from pathlib import Path
 from exudyn_gearbox.backends import ALL_METHODS, BACKENDS, REGISTRY, resolve_options
 from exudyn_gearbox.contact import CHANNELS as CONTACT_CHANNELS
 from exudyn_gearbox.errors import GearboxError
+from exudyn_gearbox.parameters.loading import overridden_paths
 from exudyn_gearbox.progress import Progress
 from exudyn_gearbox.summary import (
     SUMMARY_MEAN,
@@ -316,7 +317,7 @@ def cmd_simulate(args) -> int:
             to_save = to_save.decimate(args.sample_rate)
         written = str(to_save.save(args.out, force=args.force))
     summary["output"] = written
-    summary["overridden"] = list(params.overridden)
+    summary["overridden"] = list(overridden_paths(params))
     if args.json:
         _print_json(summary)
     else:
@@ -330,7 +331,7 @@ def cmd_compare(args) -> int:
 
     params = _load(args)
     if args.t_end is None:  # --t-end, else solver.t_end if the file or --set changed it, else 0.2 s
-        args.t_end = params.solver.t_end if "solver.t_end" in params.overridden else 0.2
+        args.t_end = params.solver.t_end if "solver.t_end" in overridden_paths(params) else 0.2
     with Progress("compare", enabled=not args.quiet) as progress:
         data = run_comparison(params, t_end=args.t_end, dt=args.dt or params.solver.dt, progress=progress)
     if args.json:
@@ -383,28 +384,25 @@ def cmd_modes(args) -> int:
     if speeds == [None]:
         speeds = [params.operating.input_speed]
     if len(speeds) == 1 and plot is None:
-        data = modal.modes(build_system(params.with_speed(speeds[0])), args.backend, args.mesh_phase)
-        data = {"input_speed_hz": speeds[0], **data}
-        rows = [data]
+        result = modal.modes(build_system(params.with_speed(speeds[0])), args.backend, args.mesh_phase)
+        rows = [(speeds[0], result)]
     else:
-        data = modal.campbell(params, speeds, args.backend, args.mesh_phase)
-        rows = data["speeds"]
+        result = modal.campbell(params, speeds, args.backend, args.mesh_phase)
+        rows = [(row.input_speed_hz, row) for row in result.speeds]
         if plot is not None:
-            modal.plot_campbell(data, plot, force=args.force)
+            modal.plot_campbell(result, plot, force=args.force)
     if args.json:
-        _print_json({"modes": data["modes"], "overdamped": data["overdamped"]} if "modes" in data
-                    else data)
+        _print_json(result.to_json())
         return 0
     what = "mean mesh stiffness" if args.mesh_phase is None else f"mesh phase {args.mesh_phase:g}"
-    for row in rows:
+    for speed, row in rows:
         print(f"modes of {params.name} ({params.options.shaft_model} shafts, {args.backend}) at "
-              f"{row['input_speed_hz']:g} Hz input speed, linearised at the static equilibrium ({what}):")
+              f"{speed:g} Hz input speed, linearised at the static equilibrium ({what}):")
         print(f"  {'f [Hz]':>10} {'f_d [Hz]':>10} {'zeta':>8}  description")
-        for m in row["modes"]:
-            print(f"  {m['frequency_hz']:10.2f} {m['damped_frequency_hz']:10.2f} {m['damping_ratio']:8.4f}  "
-                  f"{m['description']}")
-        for m in row["overdamped"]:
-            print(f"  overdamped: rate {m['rate_1_per_s']:.4g} 1/s  {m['description']}")
+        for m in row.modes:
+            print(f"  {m.frequency_hz:10.2f} {m.damped_frequency_hz:10.2f} {m.damping_ratio:8.4f}  {m.description}")
+        for m in row.overdamped:
+            print(f"  overdamped: rate {m.rate_1_per_s:.4g} 1/s  {m.description}")
     if plot is not None:
         print(f"Campbell diagram written to {plot}")
     return 0

@@ -8,7 +8,7 @@ import numpy as np
 
 from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.model.system import build_system, input_torque
-from exudyn_gearbox.parameters import GearboxParameters
+from exudyn_gearbox.parameters import GearboxParameters, overridden_paths
 from exudyn_gearbox.physics.iso6336 import iso6336_stiffness
 
 
@@ -62,7 +62,7 @@ def derived_quantities(params: GearboxParameters, system=None) -> dict:
         })
     return {
         "parameter_set": params.name,
-        "overridden": list(params.overridden),
+        "overridden": list(overridden_paths(params)),
         "input_gear": gear_input(params),
         "operating": {
             "input_speed_hz": f_r1,

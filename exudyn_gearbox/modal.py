@@ -20,11 +20,19 @@ Real (overdamped) eigenvalues are listed apart; the rigid-body rotation of the d
 Each mode is described by where its energy sits: the share of ``|phi_i| |(M phi)_i|`` of the
 DOF groups: each shaft's bending across the line of action (x) and along it (y), torsion (the
 rotations), and each bearing's outer ring and resonator (housing side).
+
+:func:`modes` returns a :class:`ModalResult` (:class:`Mode` and :class:`OverdampedMode`
+records), :func:`campbell` a :class:`CampbellResult` of :class:`SpeedModes`; their
+``to_json()`` is the JSON of ``exudyn-gearbox modes --json``::
+
+    result = modes(build_system(load_parameters("flexible")))
+    result.modes[0].frequency_hz, result.modes[0].damping_ratio, result.modes[0].description
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -38,6 +46,86 @@ RIGID_FREQUENCY_HZ = 0.5
 zero eigenvalue comes out at about 0.01 Hz from the round-off of the averaged tangents, and
 no elastic mode of a gearbox lies anywhere near 0.5 Hz."""
 BACKENDS = ("numpy", "exudyn")
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One complex-conjugate eigenvalue pair of the linearised system (one vibration mode)."""
+
+    frequency_hz: float
+    """Undamped natural frequency |lambda| / 2 pi [Hz]."""
+    damped_frequency_hz: float
+    """Damped natural frequency Im(lambda) / 2 pi [Hz]."""
+    damping_ratio: float
+    """Modal damping ratio -Re(lambda) / |lambda| [-]."""
+    description: str
+    """The largest DOF groups' shares of the mode's energy, as text (see :func:`describe`)."""
+    shares: dict[str, float] = field(default_factory=dict, hash=False)
+    """DOF group -> share of |phi| |M phi| [-], rounded to 4 digits, shares below 0.01 left out."""
+
+    def to_json(self) -> dict:
+        """The mode as in ``exudyn-gearbox modes --json`` (a new dict; units as the fields)."""
+        return {"frequency_hz": self.frequency_hz, "damped_frequency_hz": self.damped_frequency_hz,
+                "damping_ratio": self.damping_ratio, "description": self.description,
+                "shares": dict(self.shares)}
+
+
+@dataclass(frozen=True)
+class OverdampedMode:
+    """One real (overdamped) eigenvalue lambda < 0 of the linearised system."""
+
+    rate_1_per_s: float
+    """Decay rate -lambda [1/s]."""
+    description: str
+    """The largest DOF groups' shares of the eigenvector's energy, as text."""
+
+    def to_json(self) -> dict:
+        """The overdamped mode as in ``exudyn-gearbox modes --json``."""
+        return {"rate_1_per_s": self.rate_1_per_s, "description": self.description}
+
+
+@dataclass(frozen=True)
+class ModalResult:
+    """The elastic modes of the system at one operating point (the result of :func:`modes`)."""
+
+    modes: tuple[Mode, ...]
+    """Complex modes, sorted by :attr:`Mode.frequency_hz` (rising)."""
+    overdamped: tuple[OverdampedMode, ...]
+    """Real eigenvalues, sorted by :attr:`OverdampedMode.rate_1_per_s` (rising)."""
+
+    def to_json(self) -> dict:
+        """``{"modes": [...], "overdamped": [...]}``: the JSON of ``exudyn-gearbox modes --json``."""
+        return {"modes": [m.to_json() for m in self.modes],
+                "overdamped": [m.to_json() for m in self.overdamped]}
+
+
+@dataclass(frozen=True, kw_only=True)
+class SpeedModes(ModalResult):
+    """The modes at one input speed of a Campbell diagram (a row of :class:`CampbellResult`)."""
+
+    input_speed_hz: float
+    """Input shaft speed f_r1 [Hz]."""
+    mesh_frequency_hz: float
+    """Mesh frequency f_m at that speed [Hz]."""
+    output_speed_hz: float
+    """Output shaft speed f_r2 at that speed [Hz]."""
+
+    def to_json(self) -> dict:
+        """``{"input_speed_hz", "mesh_frequency_hz", "output_speed_hz", "modes", "overdamped"}``."""
+        return {"input_speed_hz": self.input_speed_hz, "mesh_frequency_hz": self.mesh_frequency_hz,
+                "output_speed_hz": self.output_speed_hz, **super().to_json()}
+
+
+@dataclass(frozen=True)
+class CampbellResult:
+    """The modes over the input speed (the result of :func:`campbell`)."""
+
+    speeds: tuple[SpeedModes, ...]
+    """One row per input speed, in the order asked for."""
+
+    def to_json(self) -> dict:
+        """``{"speeds": [...]}``: the JSON of ``exudyn-gearbox modes --speed-hz F1 F2 ... --json``."""
+        return {"speeds": [row.to_json() for row in self.speeds]}
 
 
 def linear_model(system, backend: str = "numpy", mesh_phase: float | None = None):
@@ -115,15 +203,16 @@ def describe(system, mass: np.ndarray, shape: np.ndarray, groups=None) -> tuple[
     return ", ".join(parts), shares
 
 
-def modes(system, backend: str = "numpy", mesh_phase: float | None = None) -> dict:
-    """Natural frequencies, damping ratios and descriptions (see the module docstring).
+def modes(system, backend: str = "numpy", mesh_phase: float | None = None) -> ModalResult:
+    """Natural frequencies [Hz], damping ratios and descriptions (see the module docstring).
 
     Returns
     -------
-    dict
-        ``{"modes": [{"frequency_hz", "damped_frequency_hz", "damping_ratio", "description",
-        "shares"}, ...], "overdamped": [{"rate_1_per_s", "description"}, ...]}``, the modes
-        sorted by frequency, elastic modes only.
+    ModalResult
+        The elastic modes sorted by frequency and the overdamped ones by rate;
+        ``.to_json()`` gives ``{"modes": [{"frequency_hz", "damped_frequency_hz",
+        "damping_ratio", "description", "shares"}, ...], "overdamped": [{"rate_1_per_s",
+        "description"}, ...]}``.
     """
     m, k, c, _ = linear_model(system, backend, mesh_phase)
     lam, vec = np.linalg.eig(state_matrix(m, k, c))
@@ -137,38 +226,41 @@ def modes(system, backend: str = "numpy", mesh_phase: float | None = None) -> di
         shape = v[:n]
         if abs(value.imag) <= 1e-9 * size:
             text, _ = describe(system, m, shape.real, groups)
-            overdamped.append({"rate_1_per_s": float(-value.real), "description": text})
+            overdamped.append(OverdampedMode(rate_1_per_s=float(-value.real), description=text))
             continue
         if value.imag < 0:
             continue
         text, shares = describe(system, m, shape, groups)
-        out.append({"frequency_hz": float(size / (2 * math.pi)),
-                    "damped_frequency_hz": float(value.imag / (2 * math.pi)),
-                    "damping_ratio": float(-value.real / size), "description": text,
-                    "shares": {key: round(val, 4) for key, val in shares.items() if val >= 0.01}})
-    out.sort(key=lambda mode: mode["frequency_hz"])
-    overdamped.sort(key=lambda mode: mode["rate_1_per_s"])
-    return {"modes": out, "overdamped": overdamped}
+        out.append(Mode(frequency_hz=float(size / (2 * math.pi)),
+                        damped_frequency_hz=float(value.imag / (2 * math.pi)),
+                        damping_ratio=float(-value.real / size), description=text,
+                        shares={key: round(val, 4) for key, val in shares.items() if val >= 0.01}))
+    out.sort(key=lambda mode: mode.frequency_hz)
+    overdamped.sort(key=lambda mode: mode.rate_1_per_s)
+    return ModalResult(modes=tuple(out), overdamped=tuple(overdamped))
 
 
-def campbell(params, speeds_hz, backend: str = "numpy", mesh_phase: float | None = None) -> dict:
-    """Modes at each input speed [Hz]: ``{"speeds": [{"input_speed_hz", "modes", ...}, ...]}``."""
+def campbell(params, speeds_hz, backend: str = "numpy", mesh_phase: float | None = None) -> CampbellResult:
+    """Modes at each input speed of ``speeds_hz`` [Hz], in that order (:class:`CampbellResult`;
+    ``.to_json()`` gives ``{"speeds": [{"input_speed_hz", "mesh_frequency_hz",
+    "output_speed_hz", "modes", "overdamped"}, ...]}``)."""
     from exudyn_gearbox.model.system import build_system
 
     rows = []
     for f in speeds_hz:
         system = build_system(params.with_speed(float(f)))
-        row = {"input_speed_hz": float(f), "mesh_frequency_hz": system.mesh_frequency,
-               "output_speed_hz": system.output_speed}
-        row.update(modes(system, backend, mesh_phase))
-        rows.append(row)
-    return {"speeds": rows}
+        result = modes(system, backend, mesh_phase)
+        rows.append(SpeedModes(modes=result.modes, overdamped=result.overdamped, input_speed_hz=float(f),
+                               mesh_frequency_hz=system.mesh_frequency, output_speed_hz=system.output_speed))
+    return CampbellResult(speeds=tuple(rows))
 
 
-def plot_campbell(data: dict, path, max_frequency_hz: float | None = None, harmonics: int = 3,
+def plot_campbell(data: CampbellResult, path, max_frequency_hz: float | None = None, harmonics: int = 3,
                   force: bool = False) -> None:
-    """Campbell diagram: each mode's frequency over the input speed, with the mesh frequency
-    and its harmonics and the two shaft speeds as lines; written to ``path`` (.png, .pdf, .svg)."""
+    """Campbell diagram of :func:`campbell`'s result: each mode's frequency [Hz] over the input
+    speed [Hz], with the mesh frequency and its harmonics and the two shaft speeds as lines;
+    written to ``path`` (.png, .pdf, .svg). ``max_frequency_hz``: top of the frequency axis
+    [Hz] (None: 1.2 ``harmonics`` times the highest mesh frequency)."""
     from pathlib import Path
 
     import matplotlib.pyplot as plt
@@ -176,19 +268,19 @@ def plot_campbell(data: dict, path, max_frequency_hz: float | None = None, harmo
     from exudyn_gearbox.files import write_atomically
 
     path = Path(path)
-    rows = data["speeds"]
-    speeds = np.array([r["input_speed_hz"] for r in rows])
+    rows = data.speeds
+    speeds = np.array([r.input_speed_hz for r in rows])
     fig, ax = plt.subplots(figsize=(7, 5))
-    top = max_frequency_hz or 1.2 * harmonics * max(r["mesh_frequency_hz"] for r in rows)
-    count = max(len(r["modes"]) for r in rows)
+    top = max_frequency_hz or 1.2 * harmonics * max(r.mesh_frequency_hz for r in rows)
+    count = max(len(r.modes) for r in rows)
     for i in range(count):
-        f = np.array([r["modes"][i]["frequency_hz"] if i < len(r["modes"]) else np.nan for r in rows])
+        f = np.array([r.modes[i].frequency_hz if i < len(r.modes) else np.nan for r in rows])
         if np.nanmin(f) > top:
             continue
         ax.plot(speeds, f, "o-", color="0.3", lw=0.8, ms=3)
     line = np.array([0.0, speeds.max() * 1.05])
-    ratio_m = rows[0]["mesh_frequency_hz"] / rows[0]["input_speed_hz"]
-    ratio_o = rows[0]["output_speed_hz"] / rows[0]["input_speed_hz"]
+    ratio_m = rows[0].mesh_frequency_hz / rows[0].input_speed_hz
+    ratio_o = rows[0].output_speed_hz / rows[0].input_speed_hz
     for h in range(1, harmonics + 1):
         ax.plot(line, h * ratio_m * line, "--", color="tab:red", lw=1, label=f"{h} f_m")
     ax.plot(line, line, ":", color="tab:blue", label="f_r1")

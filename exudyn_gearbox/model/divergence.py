@@ -27,7 +27,8 @@ def diverged(q: np.ndarray, v: np.ndarray, limits: np.ndarray) -> np.ndarray:
     [m] or [rad]); a boolean array of q's shape (one state (n,) or a history (steps, n)).
 
     The one test of both backends' Python paths; the compiled loops (``rk4_chunk`` and
-    ``exudyn_force`` in :mod:`~exudyn_gearbox.model.kernel_templates`) code it per DOF, as
-    compiled code cannot call this function.
+    ``exudyn_force``) call its per-coordinate form,
+    :func:`~exudyn_gearbox.model.kernel_templates.state_status`, as compiled code cannot call
+    this vectorised function.
     """
     return ~np.isfinite(q) | ~np.isfinite(v) | (np.abs(q) > limits)

@@ -190,6 +190,16 @@ def rk4_substep(t, h, q, v, lin, data, idx, mask, acc0, aux, work):
         v[i] += h6 * (acc0[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i])
 
 
+def state_status(qi, vi, limit):
+    """The divergence test of one coordinate: 0 ok, 1 non-finite (q or v), 2 |q| > ``limit``
+    (the compiled loops' copy of :func:`exudyn_gearbox.model.divergence.diverged`)."""
+    if not math.isfinite(qi) or not math.isfinite(vi):
+        return 1
+    if abs(qi) > limit:
+        return 2
+    return 0
+
+
 def zone_bits(mask, shift):
     """A term's frozen zone value from the mask (bits shift ... shift + ZONE_BITS); -1 if none."""
     if mask < 0:
@@ -295,10 +305,9 @@ def rk4_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, aligned, limits, store_
             if not aligned or not ta < t_step_end:
                 break
         for i in range(n):
-            if not math.isfinite(q[i]) or not math.isfinite(v[i]):
-                return 1, step + 1, i
-            if abs(q[i]) > limits[i]:
-                return 2, step + 1, i
+            status = state_status(q[i], v[i], limits[i])
+            if status != 0:
+                return status, step + 1, i
     return 0, n0 + n_steps, -1
 
 
@@ -345,7 +354,7 @@ def exudyn_force(t, q, v, buf, ints):
             same = False
         qd[i] = qi
         vd[i] = vi
-        if bad < 0 and not (abs(qi) <= limits[i] and math.isfinite(vi)):
+        if bad < 0 and state_status(qi, vi, limits[i]) != 0:
             bad = i
     if same:
         ints[_X_HITS] += 1
@@ -368,11 +377,11 @@ def exudyn_force(t, q, v, buf, ints):
             ints[_X_STATUS] = STATUS_PROGRESS
 
 
-TEMPLATES = (stage_acceleration, acceleration, next_contact_change, rk4_substep, zone_bits,
+TEMPLATES = (stage_acceleration, acceleration, next_contact_change, rk4_substep, state_status, zone_bits,
              rk4_chunk, aux_history, exudyn_force)
 """Functions compiled in each generated kernel module, in this order."""
 
-INLINED = ("stage_acceleration", "rk4_substep", "zone_bits")
+INLINED = ("stage_acceleration", "rk4_substep", "state_status", "zone_bits")
 """Templates compiled with numba's ``inline="always"``: inlined into their callers at numba's
 level, so that an RK4 step is mostly one function. A call of a compiled function costs an NRT
 reference-count increment and decrement of most of its array arguments (with the 16 arrays of

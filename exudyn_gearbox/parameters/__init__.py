@@ -11,6 +11,7 @@ from exudyn_gearbox.parameters.core import (
 from exudyn_gearbox.parameters.loading import (
     SHIPPED_SETS,
     load_parameters,
+    overridden_paths,
     override_parameters,
     parameters_from_dict,
     parse_assignment,
@@ -26,6 +27,7 @@ __all__ = [
     "ShaftParams",
     "SolverSettings",
     "load_parameters",
+    "overridden_paths",
     "override_parameters",
     "parameters_from_dict",
     "parse_assignment",

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import cached_property
 
 from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.parameters.options import ModelOptions
@@ -1000,23 +999,8 @@ class GearboxParameters:
                 "(check module, teeth_pinion, teeth_gear, pressure_angle, addendum_coefficient)"
             )
 
-    @cached_property
-    def overridden(self) -> tuple[str, ...]:
-        """Dotted paths (TOML keys; angles under their ``_deg`` key) whose values differ from
-        the ``base`` set, in file order; ``()`` for a shipped set as shipped."""
-        from exudyn_gearbox.parameters.loading import overridden_paths
-
-        return overridden_paths(self)
-
     def with_speed(self, input_speed: float) -> GearboxParameters:
         """Copy at another input speed [Hz]."""
         from dataclasses import replace
 
         return replace(self, operating=replace(self.operating, input_speed=input_speed))
-
-    def to_dict(self) -> dict:
-        """The set as a parameter file's nested dict (angles in degrees, every model option):
-        :func:`~exudyn_gearbox.parameters.document.parameters_document`."""
-        from exudyn_gearbox.parameters.document import parameters_document
-
-        return parameters_document(self)

@@ -150,7 +150,7 @@ def build_report(
         The content of ``metrics.json`` (``verdicts`` lists ``{"case", "id", "verdict",
         "summary", "time_s"}``).
     """
-    from exudyn_gearbox.parameters import GearboxParameters, load_parameters
+    from exudyn_gearbox.parameters import GearboxParameters, load_parameters, overridden_paths
     from exudyn_gearbox.report import html as html_writer
     from exudyn_gearbox.report.cases import CASES
     from exudyn_gearbox.report.runner import run_cases
@@ -180,7 +180,7 @@ def build_report(
         metrics = {
             "parameter_set": params.name,
             "parameter_set_label": ctx.label,
-            "overridden": list(params.overridden),
+            "overridden": list(overridden_paths(params)),
             "paper_case": ctx.paper_case,
             "quick": quick,
             "settings": {

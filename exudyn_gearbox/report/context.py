@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from exudyn_gearbox.parameters import overridden_paths
+
 SPEED_FACTORS = (3, 4, 5, 6)
 """Speeds of a set that is not the paper's case: input_speed * k / 3 [Hz] for these k."""
 
@@ -79,12 +81,12 @@ class ReportContext:
 
 def is_paper_case(params) -> bool:
     """The set is marked ``paper_case`` and nothing in it differs from its shipped base set."""
-    return bool(getattr(params, "paper_case", False)) and not params.overridden
+    return bool(getattr(params, "paper_case", False)) and not overridden_paths(params)
 
 
 def set_label(params) -> str:
     """``name`` and, for a user's file, the base set and the keys it overrides."""
-    changed = params.overridden
+    changed = overridden_paths(params)
     if not changed:
         return params.name if params.name == params.base else f"{params.name} (= {params.base})"
     shown = ", ".join(changed[:12]) + (f", ... ({len(changed)} in all)" if len(changed) > 12 else "")

@@ -67,19 +67,19 @@ def test_modes_on_both_backends(flexible_system):
     relative against 1e-4)."""
     from exudyn_gearbox.model.linearization import state_matrix
 
-    a = modal.modes(flexible_system, "numpy")["modes"]
-    b = modal.modes(flexible_system, "exudyn")["modes"]
+    a = modal.modes(flexible_system, "numpy").modes
+    b = modal.modes(flexible_system, "exudyn").modes
     assert len(a) == len(b)
     m_a, k_a, c_a, _ = modal.linear_model(flexible_system, "numpy")
     m_b, k_b, c_b, _ = modal.linear_model(flexible_system, "exudyn")
     lam, shift = _first_order_shifts(state_matrix(m_a, k_a, c_a), state_matrix(m_b, k_b, c_b))
     for mode_a, mode_b in zip(a, b):
-        omega = 2 * np.pi * mode_a["frequency_hz"]
-        target = omega * (-mode_a["damping_ratio"] + 1j * np.sqrt(1 - mode_a["damping_ratio"] ** 2))
+        omega = 2 * np.pi * mode_a.frequency_hz
+        target = omega * (-mode_a.damping_ratio + 1j * np.sqrt(1 - mode_a.damping_ratio ** 2))
         i = int(np.argmin(np.abs(lam - target)))
         assert abs(lam[i] - target) <= 1e-9 * omega  # the same eigenvalue as modal.modes'
         allowed = 10 * abs(shift[i]) + 1e-9 * omega
-        assert abs(mode_b["frequency_hz"] - mode_a["frequency_hz"]) <= allowed / (2 * np.pi), mode_a
-        assert abs(mode_b["damping_ratio"] - mode_a["damping_ratio"]) <= allowed / omega, mode_a
+        assert abs(mode_b.frequency_hz - mode_a.frequency_hz) <= allowed / (2 * np.pi), mode_a
+        assert abs(mode_b.damping_ratio - mode_a.damping_ratio) <= allowed / omega, mode_a
         # the tangent error is small: each mode moves by less than 2e-5 of its |lambda|
         assert abs(shift[i]) < 2e-5 * omega, mode_a

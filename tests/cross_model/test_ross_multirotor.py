@@ -32,8 +32,7 @@ def reference():
 
 def test_modes_below_3khz_match_ross(reference):
     params = override_parameters(load_parameters(reference["base_set"]), reference["overrides"])
-    ours = [m["frequency_hz"] for m in modal.modes(build_system(params))["modes"]
-            if m["frequency_hz"] < reference["f_max_hz"]]
+    ours = [m.frequency_hz for m in modal.modes(build_system(params)).modes if m.frequency_hz < reference["f_max_hz"]]
     ross = reference["frequency_hz"]
     assert len(ours) == len(ross) == 10
     rel = np.abs(np.array(ours) / np.array(ross) - 1)

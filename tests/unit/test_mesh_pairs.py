@@ -17,7 +17,7 @@ from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.model.equations import auxiliary_outputs, mesh_quantities_reference, nonlinear_force_vector
 from exudyn_gearbox.model.linearization import static_equilibrium
 from exudyn_gearbox.model.system import build_system
-from exudyn_gearbox.parameters import override_parameters
+from exudyn_gearbox.parameters import overridden_paths, override_parameters
 from exudyn_gearbox.physics.gear_errors import cumulative_pitch, iso1328_tolerances, resolve_gear_errors
 
 BACKLASH = 1.33e-4  # ISO/TR 10064-2 minimum for a = 130 mm, m_n = 2.5 mm (docs/model.md)
@@ -212,7 +212,7 @@ def test_errors_table_in_a_parameter_file(tmp_path):
     assert p.gear.backlash == 1.33e-4 and p.gear.errors.iso1328_grade == 6
     assert p.gear.errors.runout_phase_gear == pytest.approx(math.pi / 4)
     assert p.sources["gear.errors.runout_gear"] == "measured"
-    assert set(p.overridden) == {"gear.backlash", "gear.errors.runout_gear", "gear.errors.runout_phase_gear_deg",
+    assert set(overridden_paths(p)) == {"gear.backlash", "gear.errors.runout_gear", "gear.errors.runout_phase_gear_deg",
                                  "gear.errors.iso1328_grade", "gear.errors.seed"}
     q = override_parameters(p, {"operating.input_speed": 40.0})
     assert q.gear.errors == p.gear.errors and q.gear.backlash == p.gear.backlash

@@ -8,7 +8,13 @@ import pytest
 
 from exudyn_gearbox import cli
 from exudyn_gearbox.errors import ParameterError
-from exudyn_gearbox.parameters import load_parameters, parameters_from_dict, parse_assignment, to_toml_dict
+from exudyn_gearbox.parameters import (
+    load_parameters,
+    overridden_paths,
+    parameters_from_dict,
+    parse_assignment,
+    to_toml_dict,
+)
 from exudyn_gearbox.parameters.loading import _flat, set_path
 from exudyn_gearbox.simulation import OVERRIDE_ALIASES, with_overrides
 
@@ -21,7 +27,7 @@ def test_overrides_by_path(default_params):
     assert p.bearings[1].radial_clearance == default_params.bearings[1].radial_clearance
     assert p.operating.input_speed == 40.0 and p.solver.t_end == 0.5
     assert p.name == "default" and p.sources == default_params.sources
-    assert p.overridden == ("operating.input_speed", "solver.t_end", "bearings.1.radial_clearance")
+    assert overridden_paths(p) == ("operating.input_speed", "solver.t_end", "bearings.1.radial_clearance")
     # the rest is untouched
     assert replace(p, operating=default_params.operating, solver=default_params.solver,
                    bearings=default_params.bearings) == default_params
@@ -34,7 +40,7 @@ def test_every_path_can_be_set(default_params):
     assert len(flat) > 100 and "bearings.4.cage_phase_deg" in flat
     as_toml = {path: (math.degrees(v) if path.endswith("_deg") else v) for path, v in flat.items()}
     same = with_overrides(default_params, {p: v for p, v in as_toml.items() if v is not None})
-    assert same == default_params and same.overridden == ()
+    assert same == default_params and overridden_paths(same) == ()
     for path, value in as_toml.items():
         if isinstance(value, bool) or value is None:
             continue
@@ -45,7 +51,7 @@ def test_every_path_can_be_set(default_params):
             except ParameterError as exc:  # out of range is fine, unknown is not
                 assert "override" not in str(exc), str(exc)
                 continue
-            assert p.overridden == (path,), path
+            assert overridden_paths(p) == (path,), path
 
 
 def test_angles_in_degrees_only(default_params):
@@ -110,7 +116,7 @@ def test_keyword_aliases_are_their_paths(default_params):
 def test_overrides_keep_exact_values_and_base():
     printed = load_parameters("printed")
     p = with_overrides(printed, {"gear.te_mean": 0.0})
-    assert p.base == "printed" and p.overridden == ("gear.te_mean",)
+    assert p.base == "printed" and overridden_paths(p) == ("gear.te_mean",)
     assert p.bearings[1].cage_phase == 0.448799 and p.gear.pressure_angle == math.radians(20.0)
     assert with_overrides(printed, {}) is printed
 
@@ -176,24 +182,24 @@ def test_parse_assignment_needs_an_equals_sign():
 
 # --- the overridden report ---------------------------------------------------------------
 def test_shipped_sets_override_nothing():
-    assert load_parameters("default").overridden == ()
-    assert load_parameters("printed").overridden == ()
+    assert overridden_paths(load_parameters("default")) == ()
+    assert overridden_paths(load_parameters("printed")) == ()
 
 
 def test_file_overrides_are_listed(tmp_path):
     empty = tmp_path / "empty.toml"
     empty.write_text("")
-    assert load_parameters(empty).overridden == ()
+    assert overridden_paths(load_parameters(empty)) == ()
     assert replace(load_parameters(empty), name="default") == load_parameters("default")
     f = tmp_path / "three.toml"
     f.write_text("[gear]\nte_mean = 1e-5\npressure_angle_deg = 22\nmesh_damping_ratio = 0.07\n"
                  "[operating]\ninput_speed = 40\n[bearings.3]\nradial_clearance = 20e-6\n")
     # mesh_damping_ratio = 0.07 is the default's value: not an override
-    assert load_parameters(f).overridden == ("gear.pressure_angle_deg", "gear.te_mean",
+    assert overridden_paths(load_parameters(f)) == ("gear.pressure_angle_deg", "gear.te_mean",
                                              "operating.input_speed", "bearings.3.radial_clearance")
     printed_based = tmp_path / "p.toml"
     printed_based.write_text('base = "printed"\n')
-    assert load_parameters(printed_based).overridden == ()
+    assert overridden_paths(load_parameters(printed_based)) == ()
 
 
 def _run_cli(capsys, *argv):

@@ -19,6 +19,7 @@ from exudyn_gearbox.parameters import (
     ShaftParams,
     SolverSettings,
     load_parameters,
+    overridden_paths,
 )
 from exudyn_gearbox.parameters.core import nominal_contact_ratio
 from exudyn_gearbox.parameters.loading import _shipped_raw
@@ -140,7 +141,7 @@ def test_cage_phase_deg_is_converted(tmp_path):
     f.write_text("[bearings.3]\ncage_phase_deg = 90\n[gear]\nte_phase_deg = -45\n")
     p = load_parameters(f)
     assert p.bearings[2].cage_phase == math.pi / 2 and p.gear.te_phase == -math.pi / 4
-    assert p.overridden == ("gear.te_phase_deg", "bearings.3.cage_phase_deg")
+    assert overridden_paths(p) == ("gear.te_phase_deg", "bearings.3.cage_phase_deg")
 
 
 _SECTION_CLASSES = (GearParams, BearingParams, ShaftParams, OperatingPoint, SolverSettings)
@@ -188,8 +189,8 @@ def test_parameters_import_no_physics():
             for module in names:
                 assert not module.startswith(("exudyn_gearbox.physics", "exudyn_gearbox.model",
                                               "exudyn_gearbox.backends")), f"{source.name}: {module}"
-    code = ("import sys; from exudyn_gearbox.parameters import load_parameters, override_parameters; "
-            "p = load_parameters('printed'); p.overridden; override_parameters(p, {'gear.te_mean': 0.0}); "
+    code = ("import sys; from exudyn_gearbox.parameters import load_parameters, overridden_paths, override_parameters; "
+            "p = load_parameters('printed'); overridden_paths(p); override_parameters(p, {'gear.te_mean': 0.0}); "
             "bad = [m for m in sys.modules if m.split('.')[:2] in (['exudyn_gearbox', 'physics'], "
             "['exudyn_gearbox', 'model'], ['exudyn_gearbox', 'backends'])]; assert not bad, bad")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)

@@ -99,7 +99,7 @@ def evaluate(ctx, outputs) -> CaseResult:
     if not ctx.paper_case:
         columns.append(("the report's set", modes["own"]))
     n = min(N_MODES, *(len(m) for _, m in columns))
-    mode_rows = [(str(i + 1), *[x for _, m in columns for x in (fmt(m[i]["frequency_hz"], 5), m[i]["description"])])
+    mode_rows = [(str(i + 1), *[x for _, m in columns for x in (fmt(m[i].frequency_hz, 5), m[i].description)])
                  for i in range(n)]
     geometry_label = {"default": "rigid (default)", "flexible": "beam (flexible)"}
     static_rows = [(f"{geometry_label[k.split(':')[0]]}, {k.split(':')[1]}" if k != "own" else
@@ -151,7 +151,7 @@ def evaluate(ctx, outputs) -> CaseResult:
         checks_sentence(checks),
     ]
     metrics = {"available": True,
-               "modes_hz": {k: [m["frequency_hz"] for m in v] for k, v in modes.items()},
+               "modes_hz": {k: [m.frequency_hz for m in v] for k, v in modes.items()},
                "static": static, "ross": ross, "checks": checks,
                "time_runs": {k: {n_: x for n_, x in v.items() if not n_.startswith("spectrum_")}
                              for k, v in runs.items()}}

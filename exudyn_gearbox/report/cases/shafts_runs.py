@@ -158,8 +158,7 @@ def ross_comparison() -> dict:
     ref = json.loads(resources.files("exudyn_gearbox.report").joinpath(
         "data/ross_multirotor_flexible.json").read_text())
     params = override_parameters(load_parameters(ref["base_set"]), ref["overrides"])
-    ours = [m["frequency_hz"] for m in modal.modes(build_system(params))["modes"]
-            if m["frequency_hz"] < ref["f_max_hz"]]
+    ours = [m.frequency_hz for m in modal.modes(build_system(params)).modes if m.frequency_hz < ref["f_max_hz"]]
     ross = ref["frequency_hz"]
     rel = [a / b - 1 for a, b in zip(ours, ross)] if len(ours) == len(ross) else []
     return {"ross_hz": ross, "model_hz": ours, "rel_diff": rel, "ross_version": ref["ross_version"],
@@ -167,14 +166,15 @@ def ross_comparison() -> dict:
 
 
 def run_linear(params) -> dict:
-    """Modes (shipped sets and ``params``), statics, the flexible set's Campbell data, ROSS."""
+    """Modes (shipped sets and ``params``: tuples of :class:`~exudyn_gearbox.modal.Mode`), statics,
+    the flexible set's Campbell data (:class:`~exudyn_gearbox.modal.CampbellResult`), ROSS."""
     from exudyn_gearbox import modal
     from exudyn_gearbox.model.system import build_system
     from exudyn_gearbox.parameters import load_parameters
 
     start = _time.perf_counter()
-    modes = {name: modal.modes(build_system(load_parameters(name)))["modes"] for name in ("default", "flexible")}
-    modes["own"] = modal.modes(build_system(params))["modes"]
+    modes = {name: modal.modes(build_system(load_parameters(name))).modes for name in ("default", "flexible")}
+    modes["own"] = modal.modes(build_system(params)).modes
     static = {f"{name}:{g}": static_delta_a(variant_parameters(name, g))
               for name in ("default", "flexible") for g in ("paper", "consistent")}
     static["own"] = static_delta_a(params)
