@@ -411,114 +411,15 @@ def cmd_modes(args) -> int:
 # --- analyze -----------------------------------------------------------------------------
 def cmd_analyze(args) -> int:
     """Lines, sidebands and envelope lines of one channel of a saved result (docs/analysis.md)."""
-    from exudyn_gearbox import analysis
-    from exudyn_gearbox.outputs import nearest_names
-    from exudyn_gearbox.results import SimulationResult
+    from exudyn_gearbox.analysis.command import analyze_file, diagnosis_lines
 
-    run = Path(args.run)
-    if run.suffix != ".npz":
-        raise GearboxError(f"{args.run!r}: analyze reads .npz results (simulate --out RUN.npz)")
-    band = None
-    if args.envelope is not None:
-        try:
-            band = analysis.parse_band(args.envelope)
-        except ValueError as exc:
-            raise GearboxError(f"--envelope {exc}") from None
-    plot = None
-    if args.plot:
-        from exudyn_gearbox.files import check_output_file
-
-        plot = check_output_file(args.plot, args.force, (".png", ".pdf", ".svg"), option="--plot")
-    result = SimulationResult.load(run)  # checked there: a file no analysis can use is refused
-    if args.channel not in result.channels:
-        near = nearest_names(args.channel, result.channels, cutoff=0.0)
-        hint = f"nearest: {', '.join(near)}" if near else "it holds no channels"
-        raise GearboxError(f"no channel {args.channel!r} in {args.run!r} (names are case-sensitive); {hint}")
-    if result.time.size < 32:
-        raise GearboxError(f"{args.run!r} holds only {result.time.size} samples")
-    t_end = float(result.time[-1])
-    if args.transient is not None and not args.transient < t_end:
-        raise GearboxError(f"--transient {args.transient!r}: must be in [0, {t_end:.6g}) s, shorter than the run")
-    fs = result.sample_rate
-    if isinstance(band, tuple) and not 0.0 < band[0] < band[1] < fs / 2.0:
-        raise GearboxError(f"--envelope {args.envelope!r}: the band must lie inside (0, fs/2 = {fs / 2:.6g}) Hz")
-    wanted = band if band is not None else ("auto" if plot is not None else None)
-    diag = analysis.diagnose(result, args.channel, envelope=wanted, t_start=args.transient)
-    if band is None and plot is None:
-        diag["envelope"] = None
-    written = None
-    if plot is not None:
-        written = str(analysis.plot_diagnosis(result, diag, plot, force=args.force))
-    data = analysis.public(diag)
-    if band is None:
-        data["envelope"] = None
-    data["file"] = str(run)
-    data["plot"] = written
+    data = analyze_file(args.run, args.channel, envelope=args.envelope, transient=args.transient,
+                        plot=args.plot, force=args.force)
     if args.json:
         _print_json(data)
         return 0
-    unit = data["unit"] or "unit unknown"
-    print(f"{run}: channel {data['channel']} [{unit}] (unit from {data['unit_source']}), "
-          f"{data['sample_rate_hz']:.6g} Hz, analysed {data['t_start_s']:.4g} ... {data['t_end_s']:.4g} s "
-          f"({data['window'].capitalize()} window)")
-    det = data["detection"]
-    print(f"frequency resolution {data['frequency_resolution_hz']:.4g} Hz; a line stands {det['factor']:.2f} x above "
-          f"the local median floor (false-alarm probability {det['p_fa']:g} per spectrum)")
-    named = data["characteristic_frequencies_hz"]
-    if named:
-        print("named frequencies: " + ", ".join(f"{k} {v:.5g} Hz" for k, v in named.items()))
-    else:
-        print("named frequencies: none (the file's metadata has no speeds or bearing frequencies)")
-    for pair in data["unresolved"]:
-        print(f"resolution too coarse: {pair['a']} ({pair['a_hz']:.5g} Hz) and {pair['b']} ({pair['b_hz']:.5g} Hz) are "
-              f"{pair['separation_hz']:.3g} Hz apart, less than 2.5 bins; separating them needs "
-              f">= {pair['needed_duration_s']:.3g} s after the transient")
-
-    def table(lines, unit_text):
-        print(f"  {'frequency [Hz]':>14}  {'order':>8}  {'amplitude [' + unit_text + ']':>22}  cause")
-        for ln in lines:
-            order = f"{ln['order']:8.3f}" if ln["order"] is not None else f"{'-':>8}"
-            cause = ln["cause"] or "unidentified"
-            if ln["alternatives"]:
-                cause += f" (or {', '.join(ln['alternatives'][:2])})"
-            print(f"  {ln['frequency_hz']:14.3f}  {order}  {ln['amplitude']:22.4g}  {cause}")
-
-    print(f"spectral lines ({len(data['lines'])} largest):" if data["lines"] else "spectral lines: none detected")
-    if data["lines"]:
-        table(data["lines"], unit)
-    for sb in data["sidebands"]:
-        fams = sb["families"]
-        head = f"sidebands around {sb['carrier']} ({sb['carrier_hz']:.5g} Hz, {sb['carrier_amplitude']:.4g} {unit}):"
-        if not fams:
-            print(head + " none")
-            continue
-        print(head)
-        for fam in fams:
-            cause = fam["cause"] or "no named frequency"
-            sides = "on both sides" if fam["both_sides"] else "on one side"
-            print(f"  spacing {fam['spacing_hz']:.4g} Hz = {cause}: {len(fam['lines'])} lines {sides}, "
-                  f"summed {fam['summed_amplitude']:.4g} {unit}")
-    env = data["envelope"]
-    if env is not None:
-        lo, hi = env["band_hz"]
-        how = "given"
-        if env["kurtogram"]:
-            k = env["kurtogram"]
-            how = (f"fast kurtogram: level {k['level']:.3g}, kurtosis {k['kurtosis']:.3g}, "
-                   f"{'above' if k['significant'] else 'below'} its noise threshold {k['threshold']:.3g}")
-        s_lo, s_hi = env["search_hz"]
-        print(f"squared envelope spectrum of {lo:.6g}-{hi:.6g} Hz ({how}); the band holds "
-              f"{env['band_power_fraction']:.3g} of the signal's power; resolution "
-              f"{env['frequency_resolution_hz']:.4g} Hz, searched {s_lo:.4g}-{s_hi:.4g} Hz:")
-        if env["kurtogram"] and env["band_power_fraction"] < 1e-3:
-            print("  note: the most impulsive band holds < 0.1 % of the signal's power; a resonance band may show "
-                  "the bearing lines better: give it as --envelope LOW-HIGH")
-        if env["lines"]:
-            table(env["lines"], env["unit"] or "unit unknown")
-        else:
-            print("  no envelope line detected")
-    if written:
-        print(f"written: {written}")
+    for line in diagnosis_lines(data):
+        print(line)
     return 0
 
 

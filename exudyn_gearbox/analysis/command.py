@@ -1,0 +1,135 @@
+"""The ``analyze`` command: its inputs checked against the result file, the diagnosis of one
+channel, and the diagnosis as text for people (the CLI prints it, or the JSON of
+:func:`analyze_file`; docs/analysis.md)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from exudyn_gearbox.analysis.diagnose import diagnose, parse_band, plot_diagnosis, public
+from exudyn_gearbox.errors import GearboxError
+
+MIN_SAMPLES = 32
+"""Samples a channel needs for a diagnosis [-]."""
+
+
+def analyze_file(run, channel: str, envelope: str | None = None, transient: float | None = None,
+                 plot=None, force: bool = False) -> dict:
+    """The diagnosis of ``channel`` of the saved result ``run`` (``.npz``), as the JSON of
+    ``analyze --json``: ``envelope`` a band ``"LOW-HIGH"`` [Hz] or ``"auto"`` (the fast
+    kurtogram's), ``transient`` [s] the start of the analysed part, ``plot`` a figure path
+    (``.png``, ``.pdf``, ``.svg``). Every input is checked against the file before any work;
+    a problem raises :class:`~exudyn_gearbox.errors.GearboxError` naming the option."""
+    from exudyn_gearbox.outputs import nearest_names
+    from exudyn_gearbox.results import SimulationResult
+
+    run = Path(run)
+    if run.suffix != ".npz":
+        raise GearboxError(f"{str(run)!r}: analyze reads .npz results (simulate --out RUN.npz)")
+    band = None
+    if envelope is not None:
+        try:
+            band = parse_band(envelope)
+        except ValueError as exc:
+            raise GearboxError(f"--envelope {exc}") from None
+    if plot:
+        from exudyn_gearbox.files import check_output_file
+
+        plot = check_output_file(plot, force, (".png", ".pdf", ".svg"), option="--plot")
+    else:
+        plot = None
+    result = SimulationResult.load(run)  # checked there: a file no analysis can use is refused
+    if channel not in result.channels:
+        near = nearest_names(channel, result.channels, cutoff=0.0)
+        hint = f"nearest: {', '.join(near)}" if near else "it holds no channels"
+        raise GearboxError(f"no channel {channel!r} in {str(run)!r} (names are case-sensitive); {hint}")
+    if result.time.size < MIN_SAMPLES:
+        raise GearboxError(f"{str(run)!r} holds only {result.time.size} samples")
+    t_end = float(result.time[-1])
+    if transient is not None and not transient < t_end:
+        raise GearboxError(f"--transient {transient!r}: must be in [0, {t_end:.6g}) s, shorter than the run")
+    fs = result.sample_rate
+    if isinstance(band, tuple) and not 0.0 < band[0] < band[1] < fs / 2.0:
+        raise GearboxError(f"--envelope {envelope!r}: the band must lie inside (0, fs/2 = {fs / 2:.6g}) Hz")
+    wanted = band if band is not None else ("auto" if plot is not None else None)
+    diag = diagnose(result, channel, envelope=wanted, t_start=transient)
+    if band is None and plot is None:
+        diag["envelope"] = None
+    written = None
+    if plot is not None:
+        written = str(plot_diagnosis(result, diag, plot, force=force))
+    data = public(diag)
+    if band is None:
+        data["envelope"] = None
+    data["file"] = str(run)
+    data["plot"] = written
+    return data
+
+
+def _line_table(lines, unit_text: str) -> list[str]:
+    out = [f"  {'frequency [Hz]':>14}  {'order':>8}  {'amplitude [' + unit_text + ']':>22}  cause"]
+    for ln in lines:
+        order = f"{ln['order']:8.3f}" if ln["order"] is not None else f"{'-':>8}"
+        cause = ln["cause"] or "unidentified"
+        if ln["alternatives"]:
+            cause += f" (or {', '.join(ln['alternatives'][:2])})"
+        out.append(f"  {ln['frequency_hz']:14.3f}  {order}  {ln['amplitude']:22.4g}  {cause}")
+    return out
+
+
+def diagnosis_lines(data: dict) -> list[str]:
+    """The diagnosis of :func:`analyze_file` as the lines ``analyze`` prints."""
+    out = []
+    unit = data["unit"] or "unit unknown"
+    out.append(f"{data['file']}: channel {data['channel']} [{unit}] (unit from {data['unit_source']}), "
+               f"{data['sample_rate_hz']:.6g} Hz, analysed {data['t_start_s']:.4g} ... {data['t_end_s']:.4g} s "
+               f"({data['window'].capitalize()} window)")
+    det = data["detection"]
+    out.append(f"frequency resolution {data['frequency_resolution_hz']:.4g} Hz; a line stands {det['factor']:.2f} x "
+               f"above the local median floor (false-alarm probability {det['p_fa']:g} per spectrum)")
+    named = data["characteristic_frequencies_hz"]
+    if named:
+        out.append("named frequencies: " + ", ".join(f"{k} {v:.5g} Hz" for k, v in named.items()))
+    else:
+        out.append("named frequencies: none (the file's metadata has no speeds or bearing frequencies)")
+    for pair in data["unresolved"]:
+        out.append(f"resolution too coarse: {pair['a']} ({pair['a_hz']:.5g} Hz) and {pair['b']} "
+                   f"({pair['b_hz']:.5g} Hz) are {pair['separation_hz']:.3g} Hz apart, less than 2.5 bins; "
+                   f"separating them needs >= {pair['needed_duration_s']:.3g} s after the transient")
+    out.append(f"spectral lines ({len(data['lines'])} largest):" if data["lines"] else "spectral lines: none detected")
+    if data["lines"]:
+        out += _line_table(data["lines"], unit)
+    for sb in data["sidebands"]:
+        fams = sb["families"]
+        head = f"sidebands around {sb['carrier']} ({sb['carrier_hz']:.5g} Hz, {sb['carrier_amplitude']:.4g} {unit}):"
+        if not fams:
+            out.append(head + " none")
+            continue
+        out.append(head)
+        for fam in fams:
+            cause = fam["cause"] or "no named frequency"
+            sides = "on both sides" if fam["both_sides"] else "on one side"
+            out.append(f"  spacing {fam['spacing_hz']:.4g} Hz = {cause}: {len(fam['lines'])} lines {sides}, "
+                       f"summed {fam['summed_amplitude']:.4g} {unit}")
+    env = data["envelope"]
+    if env is not None:
+        lo, hi = env["band_hz"]
+        how = "given"
+        if env["kurtogram"]:
+            k = env["kurtogram"]
+            how = (f"fast kurtogram: level {k['level']:.3g}, kurtosis {k['kurtosis']:.3g}, "
+                   f"{'above' if k['significant'] else 'below'} its noise threshold {k['threshold']:.3g}")
+        s_lo, s_hi = env["search_hz"]
+        out.append(f"squared envelope spectrum of {lo:.6g}-{hi:.6g} Hz ({how}); the band holds "
+                   f"{env['band_power_fraction']:.3g} of the signal's power; resolution "
+                   f"{env['frequency_resolution_hz']:.4g} Hz, searched {s_lo:.4g}-{s_hi:.4g} Hz:")
+        if env["kurtogram"] and env["band_power_fraction"] < 1e-3:
+            out.append("  note: the most impulsive band holds < 0.1 % of the signal's power; a resonance band may "
+                       "show the bearing lines better: give it as --envelope LOW-HIGH")
+        if env["lines"]:
+            out += _line_table(env["lines"], env["unit"] or "unit unknown")
+        else:
+            out.append("  no envelope line detected")
+    if data["plot"]:
+        out.append(f"written: {data['plot']}")
+    return out
