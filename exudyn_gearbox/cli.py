@@ -33,21 +33,10 @@ EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, what a shell reports for a writer whose
 OUT_SUFFIXES = (".npz", ".csv")
 
 
-def _json_default(obj):
-    try:
-        import numpy as np
-
-        if isinstance(obj, (np.floating, np.integer)):
-            return obj.item()
-        if isinstance(obj, np.ndarray):
-            return obj.tolist()
-    except ImportError:  # pragma: no cover
-        pass
-    return str(obj)
-
-
 def _print_json(data: dict) -> None:
-    print(json.dumps(data, indent=2, default=_json_default, allow_nan=False))
+    from exudyn_gearbox.results import json_default
+
+    print(json.dumps(data, indent=2, default=json_default, allow_nan=False))
 
 
 def _load(args):

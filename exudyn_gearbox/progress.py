@@ -12,7 +12,7 @@ import sys
 import threading
 import time
 
-from exudyn_gearbox.runtime import duration_text
+from exudyn_gearbox.runtime import LONG_RUN_S, duration_text, long_run_notice
 
 
 class Progress:
@@ -52,8 +52,6 @@ class Progress:
 
     def _rate(self, fraction: float) -> None:
         """Feed the run's own rate; announce a long run once, and show the same figure."""
-        from exudyn_gearbox.runtime import LONG_RUN_S, long_run_notice
-
         self.rate.report(fraction)
         estimate = self.rate.estimate()
         if estimate is None:

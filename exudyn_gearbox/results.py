@@ -185,14 +185,7 @@ class SimulationResult:
         analysis can use, NaN or inf values) raises :class:`GearboxError` with one line that
         names the file and what is wrong.
         """
-        from exudyn_gearbox.files import check_input_file, os_error_text
-
-        path = check_input_file(path, "result file")
-        where = f"result file {str(path)!r}"
-        try:
-            time, channels, meta_text = (_read_csv if path.suffix == ".csv" else _read_npz)(path, where)
-        except OSError as exc:
-            raise GearboxError(f"{where} cannot be read: {os_error_text(exc)}") from None
+        path, where, (time, channels, meta_text) = _read_result_file(path, _read_csv, _read_npz)
         metadata = _parse_metadata(meta_text, where)
         check_result_arrays(time, channels, metadata, where)
         return cls(time, channels, metadata)
@@ -233,10 +226,7 @@ def _read_npz(path: Path, where: str) -> tuple[np.ndarray, dict, str]:
     if odd:
         raise GearboxError(f"{where} is not a saved result: {', '.join(map(repr, odd))} "
                            "not a plain array of numbers or text (object arrays are never loaded)")
-    meta = arrays.pop("metadata")
-    if meta.ndim != 0 or meta.dtype.kind not in "US":
-        raise GearboxError(f"{where}: 'metadata' is {_array_text(meta)}, not one JSON text")
-    return arrays.pop("time"), arrays, str(meta)
+    return arrays.pop("time"), arrays, _metadata_text(arrays.pop("metadata"), where)
 
 
 def _read_csv(path: Path, where: str) -> tuple[np.ndarray, dict, str]:
@@ -393,15 +383,21 @@ def read_metadata(path: str | Path) -> dict:
     """The metadata of a result file (``.npz`` or ``.csv`` of :meth:`SimulationResult.save`),
     read without its channels; one-line :class:`GearboxError` for a path that is no such file
     (a CSV renamed ``.npz``, an archive without metadata, metadata that is not a JSON object)."""
+    path, where, text = _read_result_file(path, _csv_metadata_text, _npz_metadata_text)
+    return _parse_metadata(text, where)
+
+
+def _read_result_file(path, read_csv, read_npz):
+    """(path, where, what ``read_csv`` / ``read_npz`` (by suffix) read from it): the path
+    checked to be a file, and an ``OSError`` of reading it turned into one line."""
     from exudyn_gearbox.files import check_input_file, os_error_text
 
     path = check_input_file(path, "result file")
     where = f"result file {str(path)!r}"
     try:
-        text = _csv_metadata_text(path, where) if path.suffix == ".csv" else _npz_metadata_text(path, where)
+        return path, where, (read_csv if path.suffix == ".csv" else read_npz)(path, where)
     except OSError as exc:
         raise GearboxError(f"{where} cannot be read: {os_error_text(exc)}") from None
-    return _parse_metadata(text, where)
 
 
 def _require_zip(path: Path, where: str) -> None:
@@ -421,6 +417,11 @@ def _npz_metadata_text(path: Path, where: str) -> str:
             meta = data["metadata"]
     except (ValueError, zipfile.BadZipFile, zlib.error, EOFError) as exc:
         raise GearboxError(f"{where} is damaged or not a saved result: {exc}") from None
+    return _metadata_text(meta, where)
+
+
+def _metadata_text(meta: np.ndarray, where: str) -> str:
+    """The JSON text of an ``.npz``'s ``metadata`` array: one string (0-d), nothing else."""
     if meta.ndim != 0 or meta.dtype.kind not in "US":
         raise GearboxError(f"{where}: 'metadata' is {_array_text(meta)}, not one JSON text")
     return str(meta)

@@ -638,6 +638,7 @@ class ExudynGearbox:
             self._select_user_function("plain")
             raise KeyboardInterrupt("Exudyn run interrupted")
         wall = _time.perf_counter() - start
+        compiled = compile_seconds() - compiled_before
         # back to the plain form: the views are valid for this run only, and a later solve
         # of this mbs (by the user, or by another gearbox built into it) must not read them
         self._select_user_function("plain")
@@ -674,8 +675,8 @@ class ExudynGearbox:
             "coupling": system.params.options.coupling,
             "steps": n_steps,
             "wall_time_s": wall,
-            "compile_time_s": compile_seconds() - compiled_before,
-            "loop_time_s": wall - (compile_seconds() - compiled_before),
+            "compile_time_s": compiled,
+            "loop_time_s": wall - compiled,
             "us_per_step": 1e6 * wall / max(n_steps, 1),
             "user_function_calls": calls,
             "user_function_cache_hits": sum(int(f.ints[_I["hits"]]) for f in self._force_objects),
