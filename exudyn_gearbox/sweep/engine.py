@@ -122,9 +122,9 @@ def pack_cache() -> tuple[bytes, dict[str, str]]:
     root = cache_root()
     with tarfile.open(fileobj=buf, mode="w:gz") as tar:
         if root.is_dir():
-            check_trusted(root)
-            for path in sorted(root.rglob("*")):
-                check_trusted(path)
+            for path in [root] + sorted(root.rglob("*")):
+                if path.is_dir() and not path.is_symlink():
+                    check_trusted(path, entries=True)  # the folder and what is in it, as the locator does
                 if path.is_file():
                     data = path.read_bytes()
                     name = path.relative_to(root).as_posix()

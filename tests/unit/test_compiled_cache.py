@@ -209,3 +209,20 @@ def test_a_user_kind_gets_a_module_of_its_own(tmp_path, monkeypatch):
     assert kinds["kernel"][-1] == "custom_component:cubic_spring_term"
     monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "examples"))
     assert kernel_source(user) != kernel_source(base.terms)
+
+
+def test_a_cache_written_under_umask_002_is_packed(tmp_path, monkeypatch):
+    """numba writes its files with the mode the umask gives (0664 under 002); inside the 0700
+    folders nobody else can reach them, so the client packs them as the locator loads them."""
+    from exudyn_gearbox.sweep.engine import pack_cache
+
+    monkeypatch.setenv("EXUDYN_GEARBOX_CACHE_DIR", str(tmp_path / "client"))
+    root = private_folder(_compiled.cache_root() / "sub")
+    entry = root / "f.nbc"
+    entry.write_bytes(b"data")
+    entry.chmod(0o664)
+    _, digests = pack_cache()
+    assert list(digests) == ["sub/f.nbc"]
+    (root.parent).chmod(0o775)  # a folder others can write: refused
+    with pytest.raises(UnsafeCacheError):
+        pack_cache()
