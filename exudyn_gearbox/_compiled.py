@@ -147,6 +147,20 @@ def _tool_versions() -> str:
 
 
 _DIGESTS: dict = {}
+_RECORDS: dict = {}
+
+
+def _record(func) -> tuple[str, list, list]:
+    """(source, constants, compiled callees) of one function, read once per process: the
+    call graphs of a module's functions share most of their nodes."""
+    if func not in _RECORDS:
+        callees, constants = _references(func)
+        try:
+            source = inspect.getsource(func)
+        except (OSError, TypeError):  # no source file: fall back to the byte code and constants
+            source = func.__code__.co_code.hex() + repr(func.__code__.co_consts)
+        _RECORDS[func] = (source, constants, callees)
+    return _RECORDS[func]
 
 
 def kernel_digest(py_func: types.FunctionType) -> str:
@@ -167,11 +181,7 @@ def kernel_digest(py_func: types.FunctionType) -> str:
         key = _function_key(func)
         if key in reached:
             continue
-        callees, constants = _references(func)
-        try:
-            source = inspect.getsource(func)
-        except (OSError, TypeError):  # no source file: fall back to the byte code and constants
-            source = func.__code__.co_code.hex() + repr(func.__code__.co_consts)
+        source, constants, callees = _record(func)
         reached[key] = (source, constants)
         stack.extend(callees)
     digest = hashlib.sha256(_tool_versions().encode())
