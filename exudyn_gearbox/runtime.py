@@ -22,6 +22,8 @@ and ``loop_time_s`` from the backends' and probes' loops).
 
 from __future__ import annotations
 
+import bisect
+import math
 import os
 import time
 from dataclasses import dataclass, replace
@@ -155,8 +157,7 @@ class RunRate:
         wall, done = self.reports[-1]
         if wall < self.settle_s or done <= 0.0:
             return None
-        half = 0.5 * wall
-        earlier = [r for r in self.reports if r[0] <= half][-1]
+        earlier = self.reports[bisect.bisect_right(self.reports, (0.5 * wall, math.inf)) - 1]  # last at <= half
         span = done - earlier[1]
         if span <= 0.0:
             return None
