@@ -200,6 +200,10 @@ def kernel_digest(py_func: types.FunctionType) -> str:
 # ---------------------------------------------------------------------------------------------
 
 _CHECKED_FOLDERS: set[str] = set()
+_USED_ENTRIES: set[tuple[str, str]] = set()
+"""(cache folder, file-name prefix) of every function this process's numba located here."""
+_USED_FILES: set[Path] = set()
+"""Other files of the compiled cache this process uses (the generated kernel modules)."""
 
 
 class _DeferredStamp:
@@ -238,6 +242,10 @@ def _make_locator(caching):
             self._py_func = py_func
             self._lineno = py_func.__code__.co_firstlineno
             self._cache_path = str(cache_root() / self.get_suitable_cache_subpath(py_file))
+            # numba names the function's files "<file stem>.<qualname>-<disambiguator>.py...":
+            # recorded so that the cache can be shipped or pruned to what this process uses
+            qualname = py_func.__qualname__.replace("<locals>", "")
+            _USED_ENTRIES.add((self._cache_path, f"{Path(py_file).stem}.{qualname}-{self._lineno}."))
 
         def ensure_cache_path(self):
             private_folder(Path(self._cache_path))
@@ -420,3 +428,52 @@ def njit(func=None, **options):
     kernel = DeferredKernel(func, options)
     _PENDING.append(kernel)
     return kernel
+
+
+# ---------------------------------------------------------------------------------------------
+# What this process uses of the cache: shipping it, and pruning the rest
+# ---------------------------------------------------------------------------------------------
+
+def note_used_file(path: Path) -> None:
+    """Record ``path`` (a file in :func:`cache_root`) as used by this process."""
+    _USED_FILES.add(Path(path))
+
+
+def used_cache_files() -> list[Path]:
+    """The files of the compiled cache that this process uses: numba's index and object
+    files of every function it has made a dispatcher of (whether called yet or not), and the
+    generated kernel modules it imported. Files written after this call (functions compiled
+    later) are not in the list."""
+    files = {f for f in _USED_FILES if f.is_file()}
+    prefixes: dict[str, list[str]] = {}
+    for folder, prefix in _USED_ENTRIES:
+        prefixes.setdefault(folder, []).append(prefix)
+    for folder, names in prefixes.items():
+        path = Path(folder)
+        if path.is_dir():
+            files.update(e for e in path.iterdir() if e.is_file() and e.name.startswith(tuple(names)))
+    return sorted(files)
+
+
+def prune_cache() -> tuple[int, int]:
+    """Remove every file of the compiled cache that this process does not use
+    (:func:`used_cache_files`), and the folders left empty: entries of functions whose source
+    line moved, generated modules of older templates, other package versions' entries. Call it
+    after compiling everything that is to stay (``exudyn-gearbox warmup --prune``). Returns
+    (files removed, bytes freed). A process of another version running meanwhile recompiles
+    what it loses."""
+    root = cache_root()
+    if not root.is_dir():
+        return 0, 0
+    check_trusted(root)
+    keep = {f.resolve() for f in used_cache_files()}
+    removed = freed = 0
+    for path in sorted(root.rglob("*"), reverse=True):  # files before their folders
+        if path.is_symlink() or path.is_file():
+            if path.resolve() not in keep:
+                freed += path.lstat().st_size
+                path.unlink()
+                removed += 1
+        elif path.is_dir() and not any(path.iterdir()):
+            path.rmdir()
+    return removed, freed

@@ -50,7 +50,7 @@ from pathlib import Path
 
 import numpy as np
 
-from exudyn_gearbox._compiled import PACKAGE_ROOT, activate, generated_folder
+from exudyn_gearbox._compiled import PACKAGE_ROOT, activate, generated_folder, note_used_file
 from exudyn_gearbox.cache_folders import check_trusted, private_folder
 from exudyn_gearbox.files import write_text_atomically
 from exudyn_gearbox.model import kernel_templates as kt
@@ -164,9 +164,9 @@ def kernel_source(terms) -> str:
         "    for k in range(idx[PLAN_N_TERMS]):",
         f"        row = {row}k",
         "        code = idx[row]",
-        "        d0 = idx[row + 1]",
-        "        i0 = idx[row + 2]",
-        "        a0 = idx[row + 3]",
+        "        d0 = idx[row + 1] & OFFSET_MASK",
+        "        i0 = idx[row + 2] & OFFSET_MASK",
+        "        a0 = idx[row + 3] & OFFSET_MASK",
         "        term_mask = mask if idx[row + 5] < 0 else zone_bits(mask, idx[row + 5])",
         *_dispatch("kernel", kinds, "t, q, v, data, d0, idx, i0, out, aux, a0, term_mask", "        "),
         "",
@@ -248,6 +248,7 @@ def load_module(terms):
         return _LOADED[digest]
     folder = private_folder(generated_folder())
     path = folder / f"kernel_{digest}.py"
+    note_used_file(path)
     check_trusted(path)
     if not path.is_file() or path.read_text() != source:
         write_text_atomically(path, source, force=True, option="cache", mode=0o600)

@@ -86,9 +86,15 @@ above, then one row of PLAN_WIDTH integers per term. ``i0`` counts from the star
 (the plan included). The generated dispatchers read it, so one compiled module serves every
 topology made of the same kinds of term."""
 
+OFFSET_MASK = (1 << 40) - 1
+"""The generated dispatcher reads each term's offsets as ``idx[row + k] & OFFSET_MASK``, which
+tells LLVM they are non-negative and bounded (they are far below 2**40) and lets it simplify the
+negative-index handling of the inlined term kernels' ``data[d0 + k]``. Measured 1-3 % faster
+on the paper case's loop, in one process (2026-12-24; docs/architecture.md)."""
+
 CONSTANTS = tuple(name for name in list(globals()) if name.startswith("_X_") or name.startswith("PLAN_")) + (
     "STATUS_OK", "STATUS_DIVERGED", "STATUS_PROGRESS", "ZONE_SHIFT", "ZONE_BITS",
-    "EVENT_TOLERANCE", "MAX_EVENTS_PER_STEP")
+    "EVENT_TOLERANCE", "MAX_EVENTS_PER_STEP", "OFFSET_MASK")
 """Module constants the templates use (imported by the generated module)."""
 
 
@@ -169,25 +175,28 @@ def rk4_substep(t, h, q, v, lin, data, idx, mask, acc0, aux, work):
     rows 3 s, 3 s + 1, 3 s + 2 (q2, v2, a2, q3, v3, a3, q4, v4, a4). The three stages are one
     loop with one call site of :func:`stage_acceleration`, so that inlining it makes one copy
     of the force kernel, not three (compile time and memory; the operations are those of three
-    written-out stages, in the same order).
+    written-out stages, in the same order). The stage updates index ``work`` by row and column
+    rather than through row views chosen per stage (``v if s == 0 else work[1]``): that choice
+    of array made the loop 8-10 % slower (measured 2026-12-24, docs/architecture.md).
     """
     n = q.shape[0]
     h2 = 0.5 * h
     for s in range(3):
         c = h if s == 2 else h2
-        vp = v if s == 0 else work[3 * s - 2]
-        ap = acc0 if s == 0 else work[3 * s - 1]
-        qs = work[3 * s]
-        vs = work[3 * s + 1]
-        for i in range(n):
-            qs[i] = q[i] + c * vp[i]
-            vs[i] = v[i] + c * ap[i]
-        stage_acceleration(t + c, qs, vs, lin, data, idx, mask, work[3 * s + 2], aux)
-    v2, a2, v3, a3, v4, a4 = work[1], work[2], work[4], work[5], work[7], work[8]
+        r = 3 * s
+        if s == 0:
+            for i in range(n):
+                work[0, i] = q[i] + c * v[i]
+                work[1, i] = v[i] + c * acc0[i]
+        else:
+            for i in range(n):
+                work[r, i] = q[i] + c * work[r - 2, i]
+                work[r + 1, i] = v[i] + c * work[r - 1, i]
+        stage_acceleration(t + c, work[r], work[r + 1], lin, data, idx, mask, work[r + 2], aux)
     h6 = h / 6.0
     for i in range(n):
-        q[i] += h6 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i])
-        v[i] += h6 * (acc0[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i])
+        q[i] += h6 * (v[i] + 2.0 * work[1, i] + 2.0 * work[4, i] + work[7, i])
+        v[i] += h6 * (acc0[i] + 2.0 * work[2, i] + 2.0 * work[5, i] + work[8, i])
 
 
 def state_status(qi, vi, limit):
@@ -233,10 +242,11 @@ def rk4_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, aligned, limits, store_
     v_start = np.empty(n)
     tol = EVENT_TOLERANCE * dt
     store = store0
+    unmasked = np.int64(-1)  # not the literal -1: numba would compile the callees once more for it
     for s in range(n_steps):
         step = n0 + s
         t = t0 + step * dt
-        acceleration(t, q, v, lin, data, idx, -1, acc, aux)
+        acceleration(t, q, v, lin, data, idx, unmasked, acc, aux)
         if step % store_every == 0:
             for k in range(q_sel.shape[0]):
                 out_q[k, store] = q[q_sel[k]]
@@ -317,7 +327,7 @@ def aux_history(t, q, v, data, idx):
     aux = np.empty((n, idx[PLAN_N_AUX]))
     scratch = np.zeros(q.shape[1])
     for i in range(n):
-        nonlinear_forces(t[i], q[i], v[i], data, idx, scratch, aux[i], -1)
+        nonlinear_forces(t[i], q[i], v[i], data, idx, scratch, aux[i], np.int64(-1))
     return aux
 
 
@@ -361,7 +371,7 @@ def exudyn_force(t, q, v, buf, ints):
     else:
         for i in range(n):
             fd[i] = 0.0
-        nonlinear_forces(t, qd, vd, data, idx, fd, aux, -1)
+        nonlinear_forces(t, qd, vd, data, idx, fd, aux, np.int64(-1))
         for i in range(n):
             out[ints[local + i]] = fd[i]
         buf[ints[_X_F_T]] = t

@@ -176,13 +176,13 @@ def test_topologies_of_built_in_kinds_share_one_compiled_module():
     the plan in the index array carries what differs."""
     from exudyn_gearbox.model.kernel import kernel_source
     from exudyn_gearbox.model.system import build_system
-    from exudyn_gearbox.parameters import load_parameters
-    from exudyn_gearbox.simulation import with_overrides
+    from exudyn_gearbox.parameters import load_parameters, override_parameters
     from exudyn_gearbox.warmup import WARMUP_SETS
 
-    systems = [build_system(with_overrides(load_parameters(name), overrides)) for _, name, overrides in WARMUP_SETS]
-    systems.append(build_system(with_overrides(load_parameters("default"), {"bearings.1.cage_slip": 0.01},
-                                               speed_hz=40.0)))
+    systems = [build_system(override_parameters(load_parameters(name), overrides))
+               for _, name, overrides in WARMUP_SETS]
+    systems.append(build_system(override_parameters(load_parameters("default"), {
+        "bearings.1.cage_slip": 0.01, "operating.input_speed": 40.0})))
     sources = {kernel_source(s.terms) for s in systems}
     assert len(sources) == 1
     modules = {id(s.kernel.module) for s in systems}
@@ -226,3 +226,42 @@ def test_a_cache_written_under_umask_002_is_packed(tmp_path, monkeypatch):
     (root.parent).chmod(0o775)  # a folder others can write: refused
     with pytest.raises(UnsafeCacheError):
         pack_cache()
+
+
+PRUNE = """
+import sys
+from pathlib import Path
+from exudyn_gearbox import _compiled
+from exudyn_gearbox.physics.coupling import coupling_kernel
+coupling_kernel(0.0, 0.0, 0.0, 0.0, 1e-6, 0.0, 1e-6, 0.0, 0.1, 0.2, False)
+if sys.argv[1] == "prune":
+    print(*_compiled.prune_cache())
+print(_compiled.compilations(), *sorted(p.name for p in _compiled.used_cache_files()))
+"""
+
+
+def test_prune_keeps_what_the_process_uses_and_removes_the_rest(tmp_path):
+    """Stale entries (another line, an old generated module, an emptied folder) go; the
+    process's own entries stay, so that the next process compiles nothing."""
+    env = dict(os.environ, EXUDYN_GEARBOX_CACHE_DIR=str(tmp_path / "cache"))
+    first = subprocess.run([sys.executable, "-c", PRUNE, "keep"], env=env, capture_output=True, text=True)
+    assert first.returncode == 0, first.stderr
+    misses, *used = first.stdout.split()
+    assert int(misses) >= 1 and any(name.startswith("coupling.coupling_kernel-") for name in used), used
+    root = tmp_path / "cache" / "compiled"
+    own = next(root.rglob("coupling.coupling_kernel-*.nbi"))
+    stale = [own.with_name("coupling.coupling_kernel-1.py311.nbi"), root / "kernels" / "kernel_0000.py",
+             root / "physics_old" / "bearing.bearing_force_kernel-472.py311.nbi"]
+    for path in stale:
+        private_folder(path.parent)
+        path.write_bytes(b"stale")
+        path.chmod(0o600)
+    pruned = subprocess.run([sys.executable, "-c", PRUNE, "prune"], env=env, capture_output=True, text=True)
+    assert pruned.returncode == 0, pruned.stderr
+    removed, freed = map(int, pruned.stdout.split()[:2])
+    assert removed == len(stale) and freed == 5 * len(stale)
+    assert not any(path.exists() for path in stale) and not (root / "physics_old").exists()
+    assert own.is_file()
+    again = subprocess.run([sys.executable, "-c", PRUNE, "keep"], env=env, capture_output=True, text=True)
+    assert again.returncode == 0, again.stderr
+    assert again.stdout.split()[0] == "0"  # nothing compiled: the used entries survived
