@@ -28,7 +28,7 @@ from exudyn_gearbox.layout import PackedLayout
 from exudyn_gearbox.model.components import Channel, Component, Dof, ForceTerm, LinearLink, Node
 from exudyn_gearbox.model.gearbox import paper_components
 from exudyn_gearbox.model.system import build_system
-from exudyn_gearbox.parameters import load_parameters
+from exudyn_gearbox.parameters import load_run
 
 CUBIC_LAYOUT = PackedLayout((("k3", 1),))  # [N/m^3]
 
@@ -89,9 +89,9 @@ def main(argv=None) -> dict:
     from exudyn_gearbox.backends import numpy_backend
     from exudyn_gearbox.simulation import with_overrides
 
-    params = with_overrides(load_parameters("default"), t_end=args.t_end)
-    system = build_system(params, components=topology)
-    result = numpy_backend.simulate(system)
+    setup = with_overrides(load_run("default"), t_end=args.t_end)  # physics, solver settings, outputs
+    system = build_system(setup.params, components=topology)
+    result = numpy_backend.simulate(system, setup.solver)
     summary = {
         "n_dof": system.n_dof,
         "terms": [t.name for t in system.terms],

@@ -26,7 +26,7 @@ from exudyn.itemInterface import (
 
 from exudyn_gearbox.backends.exudyn_backend import build_gearbox
 from exudyn_gearbox.model.system import build_system
-from exudyn_gearbox.parameters import load_parameters
+from exudyn_gearbox.parameters import load_run
 
 
 def add_absorber(gearbox, mass: float, frequency: float, damping_ratio: float) -> dict:
@@ -58,9 +58,10 @@ def main(argv=None) -> dict:
     parser.add_argument("--mass", type=float, default=0.02, help="absorber mass [kg]")
     args = parser.parse_args(argv)
 
-    params = load_parameters("default")
+    setup = load_run("default")  # the physics, its solver settings and outputs
+    params = setup.params
     system = build_system(params)
-    settings = replace(load_parameters("default").solver, method="rk4", dt=args.dt, t_end=args.t_end)
+    settings = replace(setup.solver, method="rk4", dt=args.dt, t_end=args.t_end)
     bearing = params.bearings[0]
     f_resonator = math.sqrt(bearing.stiffness_resonator / bearing.mass_resonator) / (2 * math.pi)
 

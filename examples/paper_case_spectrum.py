@@ -14,7 +14,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from exudyn_gearbox.parameters import load_parameters  # noqa: E402
+from exudyn_gearbox.parameters import load_run  # noqa: E402
 from exudyn_gearbox.plotting import plot_spectrum, plot_time  # noqa: E402
 from exudyn_gearbox.simulation import simulate, with_overrides  # noqa: E402
 
@@ -27,9 +27,9 @@ def main(argv=None):
     parser.add_argument("--out", default=".", help="folder for paper_case_spectrum.png")
     args = parser.parse_args(argv)
 
-    params = with_overrides(load_parameters("default"), speed_hz=args.speed_hz,
-                            t_end=args.t_end, coupling=args.coupling)
-    result = simulate(params)
+    setup = with_overrides(load_run("default"), speed_hz=args.speed_hz,
+                           t_end=args.t_end, coupling=args.coupling)
+    result = simulate(setup)
     spectrum = result.spectrum("a_r1")
     f_m = result.metadata["mesh_frequency_hz"]
     bearing1 = result.metadata["bearing_frequencies_hz"][0]

@@ -9,13 +9,13 @@ worker reduces its result to a few numbers before returning (a 2 s run stores ab
 import argparse
 from concurrent.futures import ProcessPoolExecutor
 
-from exudyn_gearbox.parameters import load_parameters
+from exudyn_gearbox.parameters import load_run
 from exudyn_gearbox.simulation import simulate, with_overrides
 
 
 def run_one(speed_hz: float, t_end: float) -> dict:
     """Simulate one speed and return RMS values and the a_r1 amplitude at f_m (SI)."""
-    result = simulate(with_overrides(load_parameters("default"), speed_hz=speed_hz, t_end=t_end))
+    result = simulate(with_overrides(load_run("default"), speed_hz=speed_hz, t_end=t_end))
     spectrum = result.spectrum("a_r1")
     f_m = result.metadata["mesh_frequency_hz"]
     t0 = spectrum.t_start

@@ -15,18 +15,11 @@ import sys
 import time
 from pathlib import Path
 
-from exudyn_gearbox.backends import ALL_METHODS, BACKENDS, REGISTRY, resolve_options
-from exudyn_gearbox.contact import CHANNELS as CONTACT_CHANNELS
+from exudyn_gearbox.backends import ALL_METHODS, BACKENDS, REGISTRY
 from exudyn_gearbox.errors import GearboxError
-from exudyn_gearbox.parameters.loading import overridden_paths
+from exudyn_gearbox.parameters.overrides import overridden_paths
 from exudyn_gearbox.progress import Progress
-from exudyn_gearbox.summary import (
-    SUMMARY_MEAN,
-    SUMMARY_RMS,
-    peak_line,
-    process_timing,
-    simulation_summary,
-)
+from exudyn_gearbox.summary import channel_lines
 
 EXIT_USAGE = 2
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, what a shell reports for a writer whose reader left
@@ -40,12 +33,13 @@ def _print_json(data: dict) -> None:
 
 
 def _load(args):
-    """The parameter set of a command: --params (a shipped set, a TOML file or a result file,
-    whose complete parameters it reads), then the --set paths and the flag aliases."""
-    from exudyn_gearbox.parameters import load_parameters, parse_assignment
+    """The run setup of a command (physics, solver settings, outputs): --params (a shipped set,
+    a TOML file or a result file, whose complete parameters it reads), then the --set paths and
+    the flag aliases."""
+    from exudyn_gearbox.parameters import load_run, parse_assignment
     from exudyn_gearbox.simulation import OVERRIDE_ALIASES, with_overrides
 
-    params = load_parameters(args.params)
+    setup = load_run(args.params)
     _warn_other_backend(args)
     overrides: dict[str, object] = {}
     for text in getattr(args, "set", None) or ():
@@ -62,7 +56,7 @@ def _load(args):
             raise GearboxError(f"--{keyword.replace('_', '-')} and --set {path}=... both given: "
                                "they set the same value; give one")
         aliases[keyword] = value
-    return with_overrides(params, overrides, **aliases)
+    return with_overrides(setup, overrides, **aliases)
 
 
 def _warn_other_backend(args) -> None:
@@ -137,9 +131,10 @@ def cmd_info(args) -> int:
 
     if args.mesh_stiffness is not None:
         check_output_file(args.mesh_stiffness, args.force, (".csv",), "--mesh-stiffness")
-    params = _load(args)
+    setup = _load(args)
+    params = setup.params
     system = build_system(params)
-    data = derived_quantities(params, system)
+    data = derived_quantities(params, system, overridden=overridden_paths(setup))
     if args.backend == "exudyn":
         from exudyn_gearbox.backends.exudyn_backend import build_gearbox
 
@@ -164,7 +159,7 @@ def cmd_info(args) -> int:
 
 
 # --- simulate ----------------------------------------------------------------------------
-def _print_simulation_text(summary: dict) -> None:
+def _print_simulation_text(summary: dict, channels) -> None:
     parts = [f"{summary[key]:.3g} s {label}" for key, label in
              (("loop_time_s", "integrating"), ("compile_time_s", "compiling or loading compiled code"))
              if summary.get(key)]
@@ -175,18 +170,8 @@ def _print_simulation_text(summary: dict) -> None:
     print(f"parameters: {_overridden_line(summary['overridden'])}")
     print(f"input {summary['input_speed_hz']:.4g} Hz, mesh frequency f_m {summary['mesh_frequency_hz']:.5g} Hz; "
           f"statistics after t = {summary['transient_s']:.3g} s")
-    r, mean, u = summary["rms"], summary["mean"], summary["units"]
-    print(f"RMS: a_r1 {r['a_r1']:.4g} {u['a_r1']}, delta_a {r['delta_a']:.4g} {u['delta_a']}, misalignment "
-          f"{r['misalignment']:.4g} {u['misalignment']}; mean mesh stiffness {mean['mesh_stiffness']:.4g} "
-          f"{u['mesh_stiffness']}, mean mesh force {mean['mesh_force']:.4g} {u['mesh_force']}")
-    df = summary["frequency_resolution_hz"]
-    if summary.get("peaks_note"):
-        print(summary["peaks_note"])
-    else:
-        print(f"largest spectral peaks of a_r1 (frequency resolution {df:.3g} Hz; a line lies within "
-              f"half a bin of its peak):")
-    for p in summary["peaks"]:
-        print(peak_line(p, df, summary["input_speed_hz"], summary["mesh_frequency_hz"]))
+    for line in channel_lines(summary, channels):  # from the channel registry's summary roles
+        print(line)
     if summary.get("teeth_apart_fraction") is not None:
         print(f"tooth contact after the transient: teeth apart {100 * summary['teeth_apart_fraction']:.3g} % "
               f"of the steps, back flanks {100 * summary['back_flank_fraction']:.3g} %, minimum mesh "
@@ -199,118 +184,19 @@ def _print_simulation_text(summary: dict) -> None:
         print(f"written: {summary['output']}")
 
 
-def _announce_long_run(system, settings, backend: str):
-    """Probe a fixed-step run (:func:`exudyn_gearbox.runtime.estimate_run`); if it will be
-    long, say so on stderr with how to shorten it. Returns the RunEstimate, or None (an
-    adaptive run is rated from its own progress instead: :class:`Progress`)."""
-    from exudyn_gearbox.runtime import LONG_RUN_S, estimate_run, long_run_notice
-
-    estimate = estimate_run(system, settings, backend)
-    if estimate is not None and estimate.wall_s > LONG_RUN_S:
-        print(long_run_notice(estimate, settings.method), file=sys.stderr, flush=True)
-    return estimate
-
-
-def _check_simulate_args(args, params) -> None:
-    """Options that depend on the parameters, checked before the run."""
-    if args.transient is not None and args.transient >= params.solver.t_end:
-        raise GearboxError(
-            f"--transient {args.transient!r}: must be in [0, {params.solver.t_end:.6g}) s, shorter than the run"
-        )
-    every = ((params.solver.backend_options or {}).get(args.backend) or {}).get("store_every")
-    if every not in (None, 1):  # the summary is computed from every step (README)
-        rate = f"{1.0 / (every * params.solver.dt):.12g}" if isinstance(every, int) and every > 0 else "RATE"
-        raise GearboxError(
-            f"solver.{args.backend}.store_every = {every!r}: simulate keeps every step for its summary; "
-            f"to keep one step in {every} in the file, give --out FILE --sample-rate {rate} instead")
-
-
-class _KeptOutputs:
-    """What ``simulate`` records and writes: the run keeps every step of the written channels
-    and of the summary's; the file keeps ``file_channels`` (None: all) every ``every``-th step."""
-
-    def __init__(self, run, file_channels, every):
-        self.run, self.file_channels, self.every = run, file_channels, every
-
-
-def _output_spec(args, system, dt: float) -> _KeptOutputs:
-    """--channels and --sample-rate, each by default the set's ``[outputs]`` entry (a result
-    file's: what it holds), checked against the system before the run."""
-    from exudyn_gearbox.outputs import OutputSpec, resolve
-
-    summary = tuple(dict.fromkeys(SUMMARY_RMS + SUMMARY_MEAN + CONTACT_CHANNELS))
-    if args.out is None:  # nothing is written: keep only what the summary reads
-        if args.channels is not None or args.sample_rate is not None:
-            raise GearboxError("--channels and --sample-rate choose what --out writes; give --out FILE")
-        return _KeptOutputs(OutputSpec(summary), None, 1)
-    given, table = OutputSpec.parse(args.channels, args.sample_rate), system.params.outputs
-    spec = OutputSpec(table.channels if given.channels is None else given.channels,
-                      table.sample_rate if given.sample_rate is None else given.sample_rate)
-    args.sample_rate = spec.sample_rate  # the rate cmd_simulate decimates the file to
-    resolved = resolve(spec, system, dt)  # unknown channel, rate not dividing 1/dt: errors here
-    if spec.channels is None:
-        return _KeptOutputs(None, None, resolved.store_every)
-    run = OutputSpec(tuple(dict.fromkeys(spec.channels + summary)))
-    return _KeptOutputs(run, spec.channels, resolved.store_every)
-
-
-def _print_warnings(system) -> None:
-    for text in system.warnings:
-        print(f"warning: {text}", file=sys.stderr)
-
-
-EXPLICIT_METHODS = ("rk4", "rk4-aligned")
-
-
-def _require_stable(system, settings) -> None:
-    """Refuse an explicit run that cannot be stable, once for the probe and the run (both
-    then run with the backends' own check switched off: it costs about a second); an implicit
-    one that would leave the force models' range from its start."""
-    from exudyn_gearbox.model.stability import require_explicit_stable, require_start_in_range
-
-    if settings.method in EXPLICIT_METHODS:
-        require_explicit_stable(system, settings.dt)
-    else:
-        require_start_in_range(system)
-
-
 def cmd_simulate(args) -> int:
-    from exudyn_gearbox.backends import get_backend
     from exudyn_gearbox.files import check_output_file
-    from exudyn_gearbox.model.system import build_system
+    from exudyn_gearbox.simulate_command import run_simulate
 
     if args.out is not None:
         check_output_file(args.out, args.force, OUT_SUFFIXES)
-    params = _load(args)
-    _check_simulate_args(args, params)
-    system = build_system(params)
-    _print_warnings(system)
-    kept = _output_spec(args, system, params.solver.dt)
-    _require_stable(system, params.solver)
-    from exudyn_gearbox.runtime import RunRate, adaptive
-
-    estimate = None if args.quiet else _announce_long_run(system, params.solver, args.backend)
-    rate = RunRate(params.solver.t_end) if adaptive(args.backend, params.solver.method) else None
-    options = resolve_options(args.backend, params.solver.backend_options or {}, {})
-    options["check_stability"] = False  # checked above, once for the probe and the run
-    with Progress(f"simulate ({args.backend})", enabled=not args.quiet, rate=rate, method=params.solver.method,
-                  expected_s=estimate.wall_s if estimate else None) as progress:
-        result = get_backend(args.backend).simulate(system, params.solver, progress=progress,
-                                                    outputs=kept.run, **options)
-    loop_s = (estimate.probe_loop_s if estimate else 0.0) + float(result.metadata.get("loop_time_s") or 0.0)
-    summary = simulation_summary(result, transient=args.transient, timing=process_timing(loop_s))  # every step
-    written = None
-    if args.out is not None:
-        to_save = result.select(kept.file_channels) if kept.file_channels else result
-        if kept.every > 1:
-            to_save = to_save.decimate(args.sample_rate)
-        written = str(to_save.save(args.out, force=args.force))
-    summary["output"] = written
-    summary["overridden"] = list(overridden_paths(params))
+    summary, system = run_simulate(_load(args), args.backend, out=args.out, force=args.force,
+                                   channels=args.channels, sample_rate=args.sample_rate,
+                                   transient=args.transient, quiet=args.quiet)
     if args.json:
         _print_json(summary)
     else:
-        _print_simulation_text(summary)
+        _print_simulation_text(summary, system.channels)
     return 0
 
 
@@ -318,15 +204,15 @@ def cmd_simulate(args) -> int:
 def cmd_compare(args) -> int:
     from exudyn_gearbox.compare import run_comparison
 
-    params = _load(args)
+    setup = _load(args)
     if args.t_end is None:  # --t-end, else solver.t_end if the file or --set changed it, else 0.2 s
-        args.t_end = params.solver.t_end if "solver.t_end" in overridden_paths(params) else 0.2
+        args.t_end = setup.solver.t_end if "solver.t_end" in overridden_paths(setup) else 0.2
     with Progress("compare", enabled=not args.quiet) as progress:
-        data = run_comparison(params, t_end=args.t_end, dt=args.dt or params.solver.dt, progress=progress)
+        data = run_comparison(setup, t_end=args.t_end, dt=args.dt or setup.solver.dt, progress=progress)
     if args.json:
         _print_json(data)
     else:
-        print(f"Exudyn against numpy ({params.name}, {args.t_end:.3g} s):")
+        print(f"Exudyn against numpy ({setup.name}, {args.t_end:.3g} s):")
         for key in ("matrix_max_rel_diff", "eigenfrequency_max_rel_diff"):
             print(f"  {key}: {data[key]:.3g} (tolerance {data['tolerances'].get(key, float('nan')):.3g})")
         for ch, value in data["time_response_max_rel_diff"].items():
@@ -369,7 +255,7 @@ def cmd_modes(args) -> int:
         plot = check_output_file(args.plot, args.force, (".png", ".pdf", ".svg"), option="--plot")
     speeds = args.speed_hz or [None]
     args.speed_hz = None
-    params = _load(args)
+    params = _load(args).params
     if speeds == [None]:
         speeds = [params.operating.input_speed]
     if len(speeds) == 1 and plot is None:
@@ -403,7 +289,8 @@ def cmd_analyze(args) -> int:
     from exudyn_gearbox.analysis.command import analyze_file, diagnosis_lines
 
     data = analyze_file(args.run, args.channel, envelope=args.envelope, transient=args.transient,
-                        plot=args.plot, force=args.force)
+                        plot=args.plot, force=args.force, orders=args.orders, reference=args.reference,
+                        max_order=args.max_order)
     if args.json:
         _print_json(data)
         return 0
@@ -558,6 +445,12 @@ def _add_analyze(sub) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object (schema: docs/analysis.md)")
     p.add_argument("--plot", help="write a figure (.png, .pdf or .svg): time signal, spectrum, envelope spectrum")
     p.add_argument("--force", action="store_true", help="overwrite --plot if it exists")
+    p.add_argument("--orders", action="store_true",
+                   help="order spectrum instead: computed order tracking against --reference (docs/analysis.md)")
+    p.add_argument("--reference", metavar="CHANNEL",
+                   help="with --orders: the angle channel [rad] orders count revolutions of (default angle_input)")
+    p.add_argument("--max-order", type=_positive_float, metavar="N",
+                   help="with --orders: look for lines up to this order (default and limit: the Nyquist order)")
     p.set_defaults(func=cmd_analyze)
 
 

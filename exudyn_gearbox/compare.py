@@ -41,6 +41,7 @@ from exudyn_gearbox.model.linearization import (
 from exudyn_gearbox.errors import SimulationUnstable
 from exudyn_gearbox.model.stability import require_explicit_stable
 from exudyn_gearbox.model.system import build_system
+from exudyn_gearbox.parameters.loading import shipped_run
 from exudyn_gearbox.signal import default_transient
 
 TIME_CHANNELS: tuple[str, ...] = ("a_r1", "y_pin", "theta_pin", "delta_a")
@@ -231,7 +232,7 @@ def roundoff_divergence(system, settings, reference) -> dict:
 
     g = system.params.gear
     bumped = replace(system.params, gear=replace(g, te_mean=float(np.nextafter(g.te_mean, np.inf))))
-    other = numpy_backend.simulate(build_system(bumped), settings)
+    other = numpy_backend.simulate(build_system(bumped, duration=settings.t_end), settings)
     out = {}
     for ch in TIME_CHANNELS:
         scale = float(np.max(np.abs(reference[ch])))
@@ -239,15 +240,23 @@ def roundoff_divergence(system, settings, reference) -> dict:
     return out
 
 
-def compare_time_response(system, t_end: float, dt: float, progress=None) -> dict:
+def _rk4_settings(solver, method: str, dt: float, t_end: float):
+    """``solver`` (None: the shipped default set's settings) with ``method``, ``dt`` [s] and
+    ``t_end`` [s]: the comparisons choose those; the template gives the rest (tolerances and
+    backend tables, which the result files record)."""
+    return replace(shipped_run("default").solver if solver is None else solver, method=method, dt=dt, t_end=t_end)
+
+
+def compare_time_response(system, t_end: float, dt: float, progress=None, solver=None) -> dict:
     """Exudyn RK44 against numpy RK4, same step and zero initial state.
 
-    With teeth that separate, the tolerance is ``separation_roundoff_multiple`` times the
-    divergence that a one-ulp change of e_o makes (:func:`roundoff_divergence`), if larger than
-    ``time_response_max_rel_diff``."""
+    ``solver``: the settings the runs start from (their method, dt and t_end replaced:
+    :func:`_rk4_settings`). With teeth that separate, the tolerance is
+    ``separation_roundoff_multiple`` times the divergence that a one-ulp change of e_o makes
+    (:func:`roundoff_divergence`), if larger than ``time_response_max_rel_diff``."""
     from exudyn_gearbox.backends import exudyn_backend, numpy_backend
 
-    settings = replace(system.params.solver, method="rk4", dt=dt, t_end=t_end)
+    settings = _rk4_settings(solver, "rk4", dt, t_end)
     r_np = numpy_backend.simulate(system, settings)
     r_ex = exudyn_backend.simulate(system, settings, progress=progress)
     tolerance = TOLERANCES["time_response_max_rel_diff"]
@@ -304,13 +313,13 @@ def _metrics(result, idx: np.ndarray, f_m: float) -> dict:
 
 
 def compare_implicit_rk4(system, t_end: float, dt: float, progress=None,
-                         spectral_radius: float | None = None) -> dict:
+                         spectral_radius: float | None = None, solver=None) -> dict:
     """Exudyn generalized-alpha against numpy RK4: RMS and mesh-harmonic amplitudes.
 
     Both run at dt and dt/2; each integrator's error at dt is estimated from the halving
     (Richardson, generalized-alpha order 2, RK4 taken as order 1 because of the jumps), and the
     tolerance of a metric is ``implicit_vs_rk4_error_multiple`` times the sum of the two
-    estimates.
+    estimates. ``solver``: as :func:`compare_time_response`'s.
     """
     from exudyn_gearbox.backends import exudyn_backend, numpy_backend
 
@@ -320,8 +329,8 @@ def compare_implicit_rk4(system, t_end: float, dt: float, progress=None,
     t_start = default_transient(t_end)
     steps = [(dt, 1), (dt / 2, 2)]
     for i, (h, stride) in enumerate(steps):
-        ga = replace(system.params.solver, method="generalized-alpha", dt=h, t_end=t_end)
-        rk = replace(system.params.solver, method="rk4", dt=h, t_end=t_end)
+        ga = _rk4_settings(solver, "generalized-alpha", h, t_end)
+        rk = _rk4_settings(solver, "rk4", h, t_end)
         r_ga = exudyn_backend.build_gearbox(system).simulate(ga, spectral_radius=rho)
         r_rk = numpy_backend.simulate(system, rk, store_every=stride)
         if progress:
@@ -359,24 +368,25 @@ def _every(result, stride: int):
 
 
 # --- all of it ----------------------------------------------------------------------------------
-def compare_advice(params) -> str:
+def compare_advice(solver) -> str:
     """The end of the too-stiff message for ``compare``: it runs RK4 on both backends whatever
     ``solver.method`` says, so only a smaller --dt helps (the placeholder ``{max_dt}`` [s] is
     filled in by :func:`~exudyn_gearbox.model.stability.require_explicit_stable`)."""
-    method = params.solver.method
+    method = solver.method
     ignored = (f" (solver.method = {method!r} is not used: compare always runs RK4)"
                if method not in ("rk4", "rk4-aligned") else "")
     return (f"compare runs the same RK4 on both backends{ignored}, so it needs --dt below {{max_dt}} s "
             "(and a short --t-end), or another parameter set")
 
 
-def run_comparison(params, t_end: float = 0.2, dt: float = 1e-5, progress=None) -> dict:
-    """Compare the Exudyn backend with the numpy reference on one parameter set.
+def run_comparison(setup, t_end: float = 0.2, dt: float = 1e-5, progress=None) -> dict:
+    """Compare the Exudyn backend with the numpy reference on one run setup.
 
     Parameters
     ----------
-    params : GearboxParameters
-        The parameter set (its ``solver.coupling`` option is used; method, dt, t_end are not).
+    setup : RunSetup
+        The physics (its ``solver.coupling`` option is used) and the solver settings the runs
+        start from (their method, dt and t_end are not used).
     t_end : float
         Simulated time of the time-response comparisons [s].
     dt : float
@@ -400,8 +410,9 @@ def run_comparison(params, t_end: float = 0.2, dt: float = 1e-5, progress=None) 
         if progress:
             progress(min(1.0, max(0.0, fraction)))
 
-    system = build_system(params)
-    require_explicit_stable(system, dt, compare_advice(params))  # before any matrix or run
+    params = setup.params
+    system = build_system(params, duration=t_end)
+    require_explicit_stable(system, dt, compare_advice(setup.solver))  # before any matrix or run
     out: dict = {"parameter_set": params.name, "t_end_s": t_end, "dt_s": dt,
                  "coupling": params.options.coupling}
     mats = compare_matrices(system)
@@ -411,12 +422,13 @@ def run_comparison(params, t_end: float = 0.2, dt: float = 1e-5, progress=None) 
     out.update(compare_eigenfrequencies(matrices))
     report(0.1)
     out.update(compare_time_response(system, t_end, dt,
-                                     progress=lambda f: report(0.1 + 0.3 * f)))
+                                     progress=lambda f: report(0.1 + 0.3 * f), solver=setup.solver))
     report(0.4)
     warnings = []
     try:
         out["implicit_vs_rk4"] = compare_implicit_rk4(system, t_end, dt,
-                                                      progress=lambda f: report(0.4 + 0.6 * f))
+                                                      progress=lambda f: report(0.4 + 0.6 * f),
+                                                      solver=setup.solver)
     except SimulationUnstable as exc:
         if not teeth_separate(system):
             raise

@@ -28,9 +28,12 @@ def gear_input(params: GearboxParameters) -> dict:
     }
 
 
-def derived_quantities(params: GearboxParameters, system=None) -> dict:
+def derived_quantities(params: GearboxParameters, system=None, overridden=None) -> dict:
     """Input gear data, gear geometry, mesh stiffness, ISO 6336 check, bearing constants and
     frequencies; ``system`` (built from ``params`` if not given) supplies the derived ones.
+    ``overridden``: the paths the parameter file changed, its solver settings' too
+    (:func:`~exudyn_gearbox.parameters.overrides.overridden_paths` of its run setup; default:
+    those of the physics ``params``).
 
     Raises :class:`~exudyn_gearbox.errors.ParameterError` for a gear pair refused by
     :func:`~exudyn_gearbox.physics.validity.check_gear_pair` (the system builder runs it before
@@ -62,7 +65,7 @@ def derived_quantities(params: GearboxParameters, system=None) -> dict:
         })
     return {
         "parameter_set": params.name,
-        "overridden": list(overridden_paths(params)),
+        "overridden": list(overridden_paths(params) if overridden is None else overridden),
         "input_gear": gear_input(params),
         "operating": {
             "input_speed_hz": f_r1,

@@ -46,11 +46,13 @@ class OutputSpec:
 
 @dataclass(frozen=True)
 class ResolvedOutputs:
-    """An :class:`OutputSpec` checked against a system and a step: what the backend stores."""
+    """An :class:`OutputSpec` checked against a system and a run's solver settings: what the
+    backend stores, and the settings the result records (:func:`make_result`)."""
 
     channels: tuple  # Channel objects, in the order asked for
     store_every: int
     requested: OutputSpec = OutputSpec()  # what was asked for (a result's [outputs] table)
+    settings: object = None  # the SolverSettings of the run (a result's [solver] table)
 
     def select(self, source: str, system) -> np.ndarray:
         """Indices the backend reads for the channels of ``source`` (q, v, a: DOF; aux: output)."""
@@ -75,8 +77,10 @@ def nearest_names(name: str, names, n: int = 3, cutoff: float = 0.5) -> list[str
     return list(dict.fromkeys(same + close))[:n]
 
 
-def resolve(spec: OutputSpec | None, system, dt: float) -> ResolvedOutputs:
-    """Check ``spec`` against ``system``'s channels and the step ``dt`` [s]."""
+def resolve(spec: OutputSpec | None, system, settings) -> ResolvedOutputs:
+    """Check ``spec`` against ``system``'s channels and the step and length of a run with the
+    :class:`~exudyn_gearbox.parameters.run_setup.SolverSettings` ``settings``."""
+    dt = settings.dt
     spec = spec or OutputSpec()
     registry = system.channel_index
     if spec.channels is None:
@@ -90,8 +94,8 @@ def resolve(spec: OutputSpec | None, system, dt: float) -> ResolvedOutputs:
                                  "(exudyn-gearbox info --channels lists them)")
         channels = tuple(registry[n] for n in dict.fromkeys(spec.channels))
     every = store_every(spec.sample_rate, dt)
-    check_sample_count(spec.sample_rate, system.params.solver.t_end)
-    return ResolvedOutputs(channels, every, spec)
+    check_sample_count(spec.sample_rate, settings.t_end)
+    return ResolvedOutputs(channels, every, spec, settings)
 
 
 MIN_SAMPLES = 16
@@ -171,15 +175,18 @@ def unit_by_prefix(name: str) -> str:
 _SAME_SETTING_RTOL = 1e-12  # a backend's dt_s / t_end_s that differ by rounding only are the set's
 
 
-def run_parameters(params, metadata: dict, requested: OutputSpec):
-    """``params`` as a run used them: the solver method, step and end time the backend reports
-    in ``metadata`` (``solver``, ``dt_s``, ``t_end_s``: a backend may be given other settings
-    than the set's) and ``requested`` as the ``[outputs]`` table."""
+def run_parameters(params, settings, metadata: dict, requested: OutputSpec):
+    """The :class:`~exudyn_gearbox.parameters.run_setup.RunSetup` a run used: the physics
+    ``params``, the solver ``settings`` with the method, step and end time the backend reports
+    in ``metadata`` (``solver``, ``dt_s``, ``t_end_s``: a backend may run other values than it
+    was given, Exudyn's generalized-alpha for ``radau``) and ``requested`` as the ``[outputs]``
+    table."""
     from dataclasses import replace
 
     from exudyn_gearbox.parameters.output_table import OutputSettings
+    from exudyn_gearbox.parameters.run_setup import RunSetup
 
-    solver = params.solver
+    solver = settings
     ran = {"dt": metadata.get("dt_s", solver.dt), "t_end": metadata.get("t_end_s", solver.t_end)}
     changed = {key: float(value) for key, value in ran.items()
                if abs(value - getattr(solver, key)) > _SAME_SETTING_RTOL * getattr(solver, key)}
@@ -188,19 +195,31 @@ def run_parameters(params, metadata: dict, requested: OutputSpec):
     if changed:
         solver = replace(solver, **changed)
     table = OutputSettings(channels=requested.channels, sample_rate=requested.sample_rate)
-    return replace(params, solver=solver, outputs=table)
+    return RunSetup(params, solver, table)
+
+
+def record_overrides(result, setup):
+    """``result`` with ``metadata["overrides"]`` set to the overrides of the
+    :class:`~exudyn_gearbox.parameters.run_setup.RunSetup` it ran (those of every part; a
+    backend, given the physics and the solver settings apart, records the physics' only)."""
+    result.metadata["overrides"] = dict(setup.overrides)
+    return result
 
 
 def make_result(system, time, rows: dict, outputs: ResolvedOutputs, metadata: dict):
     """The :class:`~exudyn_gearbox.results.SimulationResult` of a run.
 
     ``rows`` maps each source (``"q"``, ``"v"``, ``"a"``, ``"aux"``) to a channel-major array
-    whose rows follow ``outputs.select(source, system)``.
+    whose rows follow ``outputs.select(source, system)``. The channels of source ``"nominal"``
+    (the shaft angles and speeds) are computed here from ``time``, for every backend and method
+    (:func:`~exudyn_gearbox.model.kinematics.nominal_rows`).
     """
+    from exudyn_gearbox.model.kinematics import nominal_rows
     from exudyn_gearbox.parameters.document import DOCUMENT_FORMAT, parameters_document
     from exudyn_gearbox.results import SimulationResult, package_versions, source_commit
 
-    counters = {source: 0 for source in ("q", "v", "a", "aux")}
+    rows = dict(rows, nominal=nominal_rows(system, outputs.channels, time))
+    counters = {source: 0 for source in ("q", "v", "a", "aux", "nominal")}
     channels = {}
     for ch in outputs.channels:
         block = rows[ch.source]
@@ -208,7 +227,8 @@ def make_result(system, time, rows: dict, outputs: ResolvedOutputs, metadata: di
         counters[ch.source] += 1
     meta = {
         "parameter_set": system.params.name,
-        "parameters": parameters_document(run_parameters(system.params, metadata, outputs.requested)),
+        "parameters": parameters_document(run_parameters(system.params, outputs.settings, metadata,
+                                                         outputs.requested)),
         "parameters_format": DOCUMENT_FORMAT,
         "overrides": dict(system.params.overrides),
         "versions": package_versions(),

@@ -1,32 +1,74 @@
 """The summary of a simulation: what ``simulate`` prints and what ``simulate --json`` holds.
 
 :func:`simulation_summary` reduces a :class:`~exudyn_gearbox.results.SimulationResult` to RMS
-values, means, the largest spectral lines of ``a_r1`` with their units, the tooth-contact
-statistics and warnings, and the process's times (:func:`process_timing`); :func:`peak_line`
-and :func:`mesh_unresolved_line` are its lines for people.
+values, means, the largest spectral lines of one channel with their units, the tooth-contact
+statistics and warnings, and the process's times (:func:`process_timing`). Which channels it
+reports comes from the system's channel registry, each channel's
+:attr:`~exudyn_gearbox.model.components.Channel.summary` roles (the paper's gearbox: RMS of
+``a_r1``, ``delta_a`` and ``misalignment``, means of ``delta_a``, ``misalignment``,
+``mesh_stiffness`` and ``mesh_force``, the spectral lines of ``a_r1``; ``model/gearbox.py``), so
+a model without these channels gets the summary of those it has. :func:`channel_lines`,
+:func:`peak_line` and :func:`mesh_unresolved_line` are its lines for people.
 """
 
 from __future__ import annotations
 
-SUMMARY_RMS = ("a_r1", "delta_a", "misalignment")
-SUMMARY_MEAN = ("delta_a", "misalignment", "mesh_stiffness", "mesh_force")
+SUMMARY_ROLES = ("rms", "mean", "spectrum")
+"""What a summary can report of a channel (:attr:`~exudyn_gearbox.model.components.Channel.summary`)."""
 
 
+def channels_with_role(channels, role: str) -> tuple[str, ...]:
+    """Names of the channels of the registry ``channels`` (Channel objects, in order) whose
+    summary roles include ``role`` (one of :data:`SUMMARY_ROLES`)."""
+    if role not in SUMMARY_ROLES:
+        raise ValueError(f"summary role {role!r}: must be one of {', '.join(SUMMARY_ROLES)}")
+    return tuple(ch.name for ch in channels if role in ch.summary)
 
-def simulation_summary(result, transient: float | None = None, n_peaks: int = 10, timing: dict | None = None) -> dict:
-    """The summary dict of ``simulate --json``; ``units`` gives the unit of every channel in
-    ``rms`` and ``mean``, each peak carries its amplitude's ``unit``. ``timing`` (keys
-    ``wall_time_s``, ``compile_time_s``, ``loop_time_s`` [s]) replaces the run's own times,
-    e.g. by the whole process's (:func:`process_timing`)."""
+
+def spectrum_channel(channels) -> str | None:
+    """The channel whose spectral lines the summary lists: the first of the registry with the
+    ``"spectrum"`` role, or None."""
+    names = channels_with_role(channels, "spectrum")
+    return names[0] if names else None
+
+
+def summary_channel_names(channels) -> tuple[str, ...]:
+    """Every channel :func:`simulation_summary` reads, of the registry ``channels``: those with a
+    summary role, then the tooth-contact statistics' channels the registry has
+    (:data:`exudyn_gearbox.contact.CHANNELS`). A run whose summary is wanted keeps these."""
+    from exudyn_gearbox.contact import CHANNELS as CONTACT_CHANNELS
+
+    present = {ch.name for ch in channels}
+    spectrum = spectrum_channel(channels)
+    return tuple(dict.fromkeys(channels_with_role(channels, "rms") + channels_with_role(channels, "mean")
+                               + ((spectrum,) if spectrum else ())
+                               + tuple(name for name in CONTACT_CHANNELS if name in present)))
+
+
+def simulation_summary(result, channels, transient: float | None = None, n_peaks: int = 10,
+                       timing: dict | None = None) -> dict:
+    """The summary dict of ``simulate --json`` of ``result``, for the channel registry
+    ``channels`` of the system it ran (``system.channels``): the RMS and the mean of the
+    channels with those summary roles, the ``n_peaks`` largest spectral lines of the
+    :func:`spectrum_channel` (none: ``peaks`` empty, ``frequency_resolution_hz`` None).
+    ``units`` gives the unit of every channel in ``rms`` and ``mean``, each peak carries its
+    amplitude's ``unit``. ``timing`` (keys ``wall_time_s``, ``compile_time_s``, ``loop_time_s``
+    [s]) replaces the run's own times, e.g. by the whole process's (:func:`process_timing`)."""
     from exudyn_gearbox.signal import default_transient
 
     from exudyn_gearbox.contact import contact_statistics, contact_warnings
 
     meta = result.metadata
     t_start = default_transient(float(result.time[-1])) if transient is None else transient
-    spec = result.spectrum("a_r1", t_start=t_start)
+    rms_names, mean_names = channels_with_role(channels, "rms"), channels_with_role(channels, "mean")
+    spectrum_name = spectrum_channel(channels)
+    resolution, peaks, unresolved = None, [], None
+    if spectrum_name is not None:
+        spec = result.spectrum(spectrum_name, t_start=t_start)
+        resolution = spec.resolution
+        unresolved = mesh_unresolved_line(spec.resolution, meta.get("mesh_frequency_hz"), spectrum_name)
+        peaks = [] if unresolved else spec.peaks(n_peaks)
     contact = contact_statistics(result, t_start)
-    unresolved = mesh_unresolved_line(spec.resolution, meta.get("mesh_frequency_hz"))
     return {
         "parameter_set": meta.get("parameter_set"),
         "backend": meta.get("backend"),
@@ -40,17 +82,41 @@ def simulation_summary(result, transient: float | None = None, n_peaks: int = 10
         **{key: meta.get(key) for key in TIMING_KEYS},
         **(timing or {}),
         "transient_s": t_start,
-        "rms": {name: result.rms(name, t_start) for name in SUMMARY_RMS},
-        "mean": {name: float(result.after(t_start)[name].mean()) for name in SUMMARY_MEAN},
-        "units": {name: result.unit(name) for name in dict.fromkeys(SUMMARY_RMS + SUMMARY_MEAN)},
-        "frequency_resolution_hz": spec.resolution,
-        "peaks": [] if unresolved else spec.peaks(n_peaks),
+        "rms": {name: result.rms(name, t_start) for name in rms_names},
+        "mean": {name: float(result.after(t_start)[name].mean()) for name in mean_names},
+        "units": {name: result.unit(name) for name in dict.fromkeys(rms_names + mean_names)},
+        "frequency_resolution_hz": resolution,
+        "peaks": peaks,
         "peaks_note": unresolved,
         "bearing_frequencies_hz": meta.get("bearing_frequencies_hz"),
         **contact,
         "warnings": contact_warnings(contact),
         "note": meta.get("note"),
     }
+
+
+def channel_lines(summary: dict, channels) -> list[str]:
+    """The printed lines of a :func:`simulation_summary` about its channels: the RMS values and
+    the means of the channels that have no RMS in one line (e.g. ``RMS: a_r1 688.5 m/s^2, ...;
+    mean mesh stiffness 4.232e+08 N/m, ...``), then the spectral lines of the
+    :func:`spectrum_channel` of the registry ``channels`` (or why there are none)."""
+    rms, mean, units = summary["rms"], summary["mean"], summary["units"]
+    parts = []
+    if rms:
+        parts.append("RMS: " + ", ".join(f"{name} {value:.4g} {units[name]}" for name, value in rms.items()))
+    means = [f"mean {name.replace('_', ' ')} {value:.4g} {units[name]}" for name, value in mean.items()
+             if name not in rms]
+    if means:
+        parts.append(", ".join(means))
+    lines = ["; ".join(parts)] if parts else []
+    name, df = spectrum_channel(channels), summary["frequency_resolution_hz"]
+    if summary.get("peaks_note"):
+        lines.append(summary["peaks_note"])
+    elif name is not None:
+        lines.append(f"largest spectral peaks of {name} (frequency resolution {df:.3g} Hz; a line lies within "
+                     f"half a bin of its peak):")
+    lines += [peak_line(p, df, summary["input_speed_hz"], summary["mesh_frequency_hz"]) for p in summary["peaks"]]
+    return lines
 
 
 TIMING_KEYS = ("wall_time_s", "compile_time_s", "loop_time_s")
@@ -84,15 +150,17 @@ def peak_line(peak: dict, resolution_hz: float, input_speed_hz: float, mesh_freq
             f"{peak['amplitude']:.4g} {peak['unit']}")
 
 
-def mesh_unresolved_line(resolution_hz: float, mesh_frequency_hz: float | None) -> str | None:
-    """The line printed instead of the spectral peaks when the spectrum's ``resolution_hz`` [Hz]
-    is too coarse to tell f_m [Hz] from 0 Hz and 2 f_m (fewer than
-    :data:`~exudyn_gearbox.signal.LINE_SEPARATION_BINS` bins apart), with the signal length
+def mesh_unresolved_line(resolution_hz: float, mesh_frequency_hz: float | None,
+                         channel: str | None = None) -> str | None:
+    """The line printed instead of the spectral peaks (of ``channel``, when given) when the
+    spectrum's ``resolution_hz`` [Hz] is too coarse to tell f_m [Hz] from 0 Hz and 2 f_m (fewer
+    than :data:`~exudyn_gearbox.signal.LINE_SEPARATION_BINS` bins apart), with the signal length
     that resolves it; None when it is resolved (or f_m is not known)."""
     from exudyn_gearbox.signal import LINE_SEPARATION_BINS
 
     if not mesh_frequency_hz or LINE_SEPARATION_BINS * resolution_hz <= mesh_frequency_hz:
         return None
-    return (f"spectral peaks of a_r1: none listed: the run is too short to resolve f_m = {mesh_frequency_hz:.5g} Hz "
+    of = f" of {channel}" if channel else ""
+    return (f"spectral peaks{of}: none listed: the run is too short to resolve f_m = {mesh_frequency_hz:.5g} Hz "
             f"(frequency resolution {resolution_hz:.3g} Hz, more than f_m / {LINE_SEPARATION_BINS:g}); that needs "
             f">= {LINE_SEPARATION_BINS / mesh_frequency_hz:.3g} s of signal after the transient: a longer --t-end")

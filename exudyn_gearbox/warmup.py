@@ -50,7 +50,7 @@ def warm_up(progress=None) -> list[WarmupEntry]:
     """Run every entry of :data:`WARMUP_SETS` for :data:`WARMUP_STEPS` steps; ``progress``
     is called with (label, index, count) before each."""
     from exudyn_gearbox import _compiled
-    from exudyn_gearbox.parameters import load_parameters
+    from exudyn_gearbox.parameters import load_run
     from exudyn_gearbox.simulation import simulate, with_overrides
 
     entries = []
@@ -58,9 +58,8 @@ def warm_up(progress=None) -> list[WarmupEntry]:
         if progress is not None:
             progress(label, k, len(WARMUP_SETS))
         start, compiled, misses = time.perf_counter(), _compiled.compile_seconds(), _compiled.compilations()
-        base = load_parameters(name)
-        params = with_overrides(base, overrides, t_end=WARMUP_STEPS * base.solver.dt)
-        simulate(params, backend="numpy")
+        base = load_run(name)
+        simulate(with_overrides(base, overrides, t_end=WARMUP_STEPS * base.solver.dt), backend="numpy")
         entries.append(WarmupEntry(label, _compiled.compile_seconds() - compiled,
                                    _compiled.compilations() - misses, time.perf_counter() - start))
     return entries

@@ -1,5 +1,5 @@
-"""Shared fixtures: the default parameter set and its system, built once per session; the CLI
-run in this process."""
+"""Shared fixtures: the default parameter set (its run setup, physics and solver settings) and
+its system, built once per session; the CLI run in this process."""
 
 import contextlib
 import io
@@ -12,10 +12,23 @@ matplotlib.use("Agg")
 
 
 @pytest.fixture(scope="session")
-def default_params():
-    from exudyn_gearbox.parameters import load_parameters
+def default_run():
+    """The default set as a run setup: its physics, solver settings and outputs."""
+    from exudyn_gearbox.parameters import load_run
 
-    return load_parameters("default")
+    return load_run("default")
+
+
+@pytest.fixture(scope="session")
+def default_params(default_run):
+    """The physics of the default set."""
+    return default_run.params
+
+
+@pytest.fixture(scope="session")
+def default_solver(default_run):
+    """The solver settings of the default set (RK4, 1e-5 s, 2 s)."""
+    return default_run.solver
 
 
 @pytest.fixture(scope="session")

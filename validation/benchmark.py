@@ -31,24 +31,24 @@ from exudyn_gearbox.files import write_text_atomically
 
 _WORKER = r"""
 import json, resource, sys, time
-from exudyn_gearbox.parameters import load_parameters
+from exudyn_gearbox.parameters import load_run
 from exudyn_gearbox.simulation import with_overrides
 from exudyn_gearbox.model.system import build_system
 backend, engine, t_end = sys.argv[1], sys.argv[2], float(sys.argv[3])
-params = with_overrides(load_parameters(sys.argv[4] if len(sys.argv) > 4 else "default"), t_end=t_end)
+setup = with_overrides(load_run(sys.argv[4] if len(sys.argv) > 4 else "default"), t_end=t_end)
 t0 = time.perf_counter()
-system = build_system(params)
+system = build_system(setup.params, duration=t_end)
 build = time.perf_counter() - t0
 if backend == "numpy":
     from exudyn_gearbox.backends import numpy_backend
     t0 = time.perf_counter()
-    r = numpy_backend.simulate(system, engine=engine, check_stability=False)
+    r = numpy_backend.simulate(system, setup.solver, engine=engine, check_stability=False)
     total = time.perf_counter() - t0
 else:
     from exudyn_gearbox.backends import exudyn_backend
     options = {"connectors": "separate"} if backend == "exudyn-separate" else {}
     t0 = time.perf_counter()
-    r = exudyn_backend.simulate(system, params.solver, **options)
+    r = exudyn_backend.simulate(system, setup.solver, **options)
     total = time.perf_counter() - t0
 m = r.metadata
 print(json.dumps({"build_s": build, "simulate_s": total, "steps": m.get("steps"),

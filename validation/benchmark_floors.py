@@ -163,12 +163,12 @@ def numpy_floor(repeat: int, t_end: float) -> dict:
     """Package loop against the floor loop, alternated (ABBA) in this process."""
     from exudyn_gearbox.backends import numpy_backend
     from exudyn_gearbox.model.system import build_system
-    from exudyn_gearbox.parameters import load_parameters
+    from exudyn_gearbox.parameters import load_run
     from exudyn_gearbox.simulation import with_overrides
 
-    params = with_overrides(load_parameters("default"), t_end=t_end)
-    system = build_system(params)
-    dt = params.solver.dt
+    setup = with_overrides(load_run("default"), t_end=t_end)
+    system = build_system(setup.params)
+    dt = setup.solver.dt
     n_steps = int(round(t_end / dt))
     n = system.n_dof
     variants = {"floor": floor_arguments(system), "floor_with_mesh_table": floor_arguments(system, True)}
@@ -184,7 +184,7 @@ def numpy_floor(repeat: int, t_end: float) -> dict:
         return elapsed
 
     def run_package():
-        r = numpy_backend.simulate(system, params.solver, check_stability=False)
+        r = numpy_backend.simulate(system, setup.solver, check_stability=False)
         return r.metadata["loop_time_s"]
 
     for args in variants.values():
@@ -206,15 +206,15 @@ def exudyn_floor(repeat: int, t_end: float) -> dict:
     """Exudyn with and without the nonlinear forces, alternated in this process [us/step]."""
     from exudyn_gearbox.backends.exudyn_backend import build_gearbox
     from exudyn_gearbox.model.system import build_system
-    from exudyn_gearbox.parameters import load_parameters
+    from exudyn_gearbox.parameters import load_run
     from exudyn_gearbox.simulation import with_overrides
 
     # no torques: without the mesh the drive train would spin up and leave the state limits
     # (the per-step work is the same; the full model then vibrates from its bearing and mesh
     # excitation alone)
-    params = with_overrides(load_parameters("default"), {"operating.load_torque": 0.0}, t_end=t_end)
-    system = build_system(params)
-    steps = int(round(t_end / params.solver.dt))
+    setup = with_overrides(load_run("default"), {"operating.load_torque": 0.0}, t_end=t_end)
+    system = build_system(setup.params)
+    steps = int(round(t_end / setup.solver.dt))
     full, bare = build_gearbox(system), build_gearbox(system, nonlinear=False)
     # the callback alone: the same user function, its compiled kernel replaced by a no-op
     kernel = system.kernel
@@ -228,7 +228,7 @@ def exudyn_floor(repeat: int, t_end: float) -> dict:
 
     def per_step(model):
         t0 = time.perf_counter()
-        model.simulate(params.solver, check_stability=False)
+        model.simulate(setup.solver, check_stability=False)
         return (time.perf_counter() - t0) / steps * 1e6
 
     for model in models.values():
@@ -256,26 +256,27 @@ import json, time
 t = [time.perf_counter()]
 import numpy
 t.append(time.perf_counter())
-from exudyn_gearbox import cli
+from exudyn_gearbox import cli  # noqa: F401 - the command's imports, as the process pays them
 from exudyn_gearbox.outputs import OutputSpec
-from exudyn_gearbox.parameters import load_parameters
+from exudyn_gearbox.parameters import load_run
+from exudyn_gearbox.summary import simulation_summary, summary_channel_names
 t.append(time.perf_counter())
-params = load_parameters("default")
+setup = load_run("default")
 t.append(time.perf_counter())
 from exudyn_gearbox.model.system import build_system
-system = build_system(params)
+system = build_system(setup.params, duration=setup.solver.t_end)
 t.append(time.perf_counter())
 from exudyn_gearbox.model.stability import require_explicit_stable
-require_explicit_stable(system, params.solver.dt)
+require_explicit_stable(system, setup.solver.dt)
 t.append(time.perf_counter())
 from exudyn_gearbox.runtime import estimate_run
-estimate_run(system, params.solver, "numpy")
+estimate_run(system, setup.solver, "numpy")
 t.append(time.perf_counter())
 from exudyn_gearbox.backends import numpy_backend
-kept = OutputSpec(tuple(dict.fromkeys(cli.SUMMARY_RMS + cli.SUMMARY_MEAN)))
-r = numpy_backend.simulate(system, params.solver, check_stability=False, outputs=kept)
+kept = OutputSpec(summary_channel_names(system.channels))
+r = numpy_backend.simulate(system, setup.solver, check_stability=False, outputs=kept)
 t.append(time.perf_counter())
-summary = cli.simulation_summary(r)
+summary = simulation_summary(r, system.channels)
 t.append(time.perf_counter())
 names = ["import_numpy", "import_package", "load_parameters", "build_system (derived physics)",
          "stability_verdict", "runtime_probe (2000 steps; loads the kernel)", "simulate", "summary"]

@@ -60,11 +60,11 @@ def bare_times(spec) -> list[float]:
     from exudyn_gearbox.outputs import OutputSpec
     from exudyn_gearbox.simulation import simulate
 
-    simulate(spec.cases[0].params, outputs=OutputSpec(spec.channels, spec.sample_rate))  # compile / load
+    simulate(spec.cases[0].setup, outputs=OutputSpec(spec.channels, spec.sample_rate))  # compile / load
     out = []
     for case in spec.cases:
         start = time.perf_counter()
-        simulate(case.params, outputs=OutputSpec(spec.channels, spec.sample_rate))
+        simulate(case.setup, outputs=OutputSpec(spec.channels, spec.sample_rate))
         out.append(time.perf_counter() - start)
     return out
 
@@ -80,7 +80,7 @@ def client_cost(spec, n: int = 4) -> dict:
         writer = DatasetWriter(folder / "out", spec)
         for case in spec.cases[:n]:
             start = time.perf_counter()
-            run = run_case(case.params, spec.channels, spec.sample_rate, spec.backend)
+            run = run_case(case.setup, spec.channels, spec.sample_rate, spec.backend)
             extra.append(time.perf_counter() - start - run["wall_time_s"])
             start = time.perf_counter()
             _record(spec, writer, case, run)

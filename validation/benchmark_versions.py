@@ -28,14 +28,21 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 _WORKER = r"""
 import json, sys, time
-from exudyn_gearbox.parameters import load_parameters
-from exudyn_gearbox.simulation import with_overrides
 from exudyn_gearbox.model.system import build_system
 from exudyn_gearbox.backends import numpy_backend
 import exudyn_gearbox
-system = build_system(with_overrides(load_parameters("default"), t_end=float(sys.argv[1])))
+try:  # this version: physics and solver settings apart (RunSetup)
+    from exudyn_gearbox.parameters import load_run
+    from exudyn_gearbox.simulation import with_overrides
+    setup = with_overrides(load_run("default"), t_end=float(sys.argv[1]))
+    system, settings = build_system(setup.params), setup.solver
+except ImportError:  # a version whose parameter set held its solver settings
+    from exudyn_gearbox.parameters import load_parameters
+    from exudyn_gearbox.simulation import with_overrides
+    params = with_overrides(load_parameters("default"), t_end=float(sys.argv[1]))
+    system, settings = build_system(params), params.solver
 t0 = time.perf_counter()
-r = numpy_backend.simulate(system, check_stability=False)
+r = numpy_backend.simulate(system, settings, check_stability=False)
 print(json.dumps({"simulate_s": time.perf_counter() - t0, "loop_s": r.metadata["loop_time_s"],
                   "package": exudyn_gearbox.__file__}))
 """

@@ -43,12 +43,12 @@ outer ring y [m] (next to the spall)."""
 
 
 def case_parameters(name: str, t_end: float = T_END):
-    """Parameter set of case ``name`` (see the module docstring)."""
+    """Run setup of case ``name`` (see the module docstring)."""
     from exudyn_gearbox.report.fault_signatures import fault_parameters
-    from exudyn_gearbox.parameters import load_parameters
+    from exudyn_gearbox.parameters import load_run
     from exudyn_gearbox.simulation import with_overrides
 
-    base = load_parameters("default")
+    base = load_run("default")
     if name.endswith(LINEAR_SUFFIX):
         return with_overrides(case_parameters(name[:-len(LINEAR_SUFFIX)], t_end), LINEAR_BEARINGS)
     if name == "healthy":
@@ -74,15 +74,17 @@ CASES = ("contact_loss", "contact_loss" + LINEAR_SUFFIX, "backlash", "backlash" 
          "outer_rectangular", "outer_half_sine", "healthy_e_m_1um", "healthy", "healthy" + LINEAR_SUFFIX)
 
 
-def end_state(params, method: str, dt: float) -> dict | None:
-    """{channel: value at t_end} of one run, and its switch statistics; None if refused."""
+def end_state(setup, method: str, dt: float) -> dict | None:
+    """{channel: value at t_end} of one run of the run setup ``setup`` with ``method`` and
+    ``dt`` [s], and its switch statistics; None if refused."""
     from exudyn_gearbox.backends import numpy_backend
     from exudyn_gearbox.errors import StiffSystemError
     from exudyn_gearbox.model.system import build_system
     from exudyn_gearbox.simulation import with_overrides
 
     try:
-        r = numpy_backend.simulate(build_system(with_overrides(params, dt=dt, method=method)))
+        run = with_overrides(setup, dt=dt, method=method)
+        r = numpy_backend.simulate(build_system(run.params, duration=run.solver.t_end), run.solver)
     except StiffSystemError:
         return None
     out = {ch: float(r[ch][-1]) for ch in CHANNELS}
@@ -95,15 +97,15 @@ def end_state(params, method: str, dt: float) -> dict | None:
 
 def study(name: str, dts=DTS, t_end: float = T_END) -> dict:
     """Errors at t_end against the fine rk4-aligned reference, and observed orders."""
-    params = case_parameters(name, t_end)
+    setup = case_parameters(name, t_end)
     ref_dt = min(dts) / REFERENCE_DIVISOR
-    ref = end_state(params, "rk4-aligned", ref_dt)
+    ref = end_state(setup, "rk4-aligned", ref_dt)
     rows = {}
     for method in ("rk4", "rk4-aligned"):
         errors = {ch: [] for ch in CHANNELS}
         used = []
         for dt in dts:
-            run = end_state(params, method, dt)
+            run = end_state(setup, method, dt)
             if run is None:
                 continue
             assert abs(run["t_end"] - ref["t_end"]) < 1e-12

@@ -34,9 +34,9 @@ def main(argv=None) -> dict:
 
     from exudyn_gearbox.report.fault_signatures import run_fault_cases
     from exudyn_gearbox.files import write_text_atomically
-    from exudyn_gearbox.parameters import load_parameters
+    from exudyn_gearbox.parameters import load_run
 
-    res = run_fault_cases(load_parameters("default"), t_end=args.t_end, te_amplitude=args.te_amplitude,
+    res = run_fault_cases(load_run("default"), t_end=args.t_end, te_amplitude=args.te_amplitude,
                           progress=lambda f: print(f"  {100 * f:.0f} %", file=sys.stderr))
     freqs = res.pop("frequencies")
     fig, axes = plt.subplots(len(res), 1, figsize=(9, 2.6 * len(res)), sharex=True)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import argparse
 
-from exudyn_gearbox.parameters import load_parameters
+from exudyn_gearbox.parameters import load_run
 from exudyn_gearbox.physics.gear_errors import iso1328_tolerances
 from exudyn_gearbox.report.cases.gear_errors import evaluate_runs, family, run_gear_errors, run_lines
 
@@ -24,8 +24,8 @@ def main() -> None:
     parser.add_argument("--t-end", type=float, default=1.0)
     parser.add_argument("--dt", type=float, default=1e-5)
     args = parser.parse_args()
-    params = load_parameters("default")
-    case = evaluate_runs(run_gear_errors(params, args.t_end, args.dt))
+    setup = load_run("default")
+    case = evaluate_runs(run_gear_errors(setup, args.t_end, args.dt))
     print(f"{case.title}: {case.verdict} ({case.summary})")
     for text in case.findings:
         print(f"  {text}")
@@ -33,11 +33,11 @@ def main() -> None:
     print("  " + " | ".join(table.header))
     for row in table.rows:
         print("  " + " | ".join(row))
-    g = params.gear
+    g = setup.params.gear
     print("pinion runout at the class's F_rT: f_m +- f_r1 and 2 f_m +- f_r1 of a_r1 [m/s^2]")
     for grade in (6, 7, 8):
         runout = iso1328_tolerances(g.module * g.teeth_pinion, g.module, grade)["runout"]
-        sb = run_lines(params, {"gear.errors.runout_pinion": runout}, args.t_end, args.dt)["sidebands"]
+        sb = run_lines(setup, {"gear.errors.runout_pinion": runout}, args.t_end, args.dt)["sidebands"]
         print(f"  class {grade}, F_r = {runout * 1e6:.0f} um: f_m - f_r1 {sb['f_m - f_r1']:.3g}, "
               f"f_m + f_r1 {sb['f_m + f_r1']:.3g}, 2 f_m -+ f_r1 {family(sb, '2 f_m + f_r1'):.3g}")
 

@@ -7,7 +7,8 @@ A package of one module per job; this module re-exports their public names, so t
 * :mod:`.sidebands`: sideband families, named frequencies and their naming;
 * :mod:`.waveform`: waveforms, trends, orbits, convergence order;
 * :mod:`.envelope`: envelope spectra, spectral kurtosis, the fast kurtogram;
-* :mod:`.diagnose`: the ``analyze`` command's diagnosis (JSON) and figure.
+* :mod:`.diagnose`: the ``analyze`` command's diagnosis (JSON) and figure;
+* :mod:`.orders`: computed order tracking (``analyze --orders``), :mod:`.order_plot` its figure.
 
 Everything here is a pure function of arrays (or of a :class:`~exudyn_gearbox.signal.Spectrum`)
 and returns plain numbers, lists and dicts, so that the report can store the results in JSON.
@@ -40,6 +41,13 @@ Diagnostics (issue 14; see ``docs/analysis.md``):
 * :func:`diagnose`: all of the above on one channel of a saved result (the ``analyze`` command),
   :func:`plot_diagnosis`: its figure.
 
+Order tracking (issue 25; ``docs/analysis.md``, "Order spectra"):
+
+* :func:`resample_at_angle`, :func:`order_spectrum`: a channel resampled at constant increments
+  of a reference angle and transformed, an :class:`OrderSpectrum` over cycles per revolution;
+* :func:`track_orders`: its lines, named from the run's metadata, an :class:`OrderAnalysis`
+  (``to_json()`` is the ``analyze --orders --json`` object).
+
 References
 ----------
 J. Antoni, "The spectral kurtosis: a useful tool for characterising non-stationary signals",
@@ -61,6 +69,14 @@ from exudyn_gearbox.analysis.diagnose import (
 )
 from exudyn_gearbox.analysis.envelope import analytic_band, envelope_spectrum, fast_kurtogram, spectral_kurtosis
 from exudyn_gearbox.analysis.lines import detection_factor, find_lines, line_amplitude, local_floor, noise_floor
+from exudyn_gearbox.analysis.orders import (
+    OrderAnalysis,
+    OrderLine,
+    OrderSpectrum,
+    order_spectrum,
+    resample_at_angle,
+    track_orders,
+)
 from exudyn_gearbox.analysis.sidebands import (
     VARIABLE_STEP_SOLVERS,
     candidate_frequencies,
@@ -82,10 +98,11 @@ from exudyn_gearbox.analysis.waveform import (
 )
 
 __all__ = [
-    "DIAGNOSIS_SCHEMA", "VARIABLE_STEP_SOLVERS", "analytic_band", "candidate_frequencies", "channel_unit",
-    "characteristic_frequencies", "classify_trend", "detection_factor", "diagnose", "dominant_order",
-    "envelope_spectrum", "fast_kurtogram", "find_lines", "identify_sidebands", "line_amplitude", "local_floor",
-    "local_peaks_per_revolution", "name_frequency", "noise_floor", "observed_order", "orbit_axes", "parse_band",
-    "plot_diagnosis", "public", "sideband_amplitude_at", "spectral_kurtosis", "star_discrepancy", "step_grid_beat",
-    "synchronous_residual", "unresolved_pairs",
+    "DIAGNOSIS_SCHEMA", "OrderAnalysis", "OrderLine", "OrderSpectrum", "VARIABLE_STEP_SOLVERS", "analytic_band",
+    "candidate_frequencies", "channel_unit", "characteristic_frequencies", "classify_trend", "detection_factor",
+    "diagnose", "dominant_order", "envelope_spectrum", "fast_kurtogram", "find_lines", "identify_sidebands",
+    "line_amplitude", "local_floor", "local_peaks_per_revolution", "name_frequency", "noise_floor", "observed_order",
+    "orbit_axes", "order_spectrum", "parse_band", "plot_diagnosis", "public", "resample_at_angle",
+    "sideband_amplitude_at", "spectral_kurtosis", "star_discrepancy", "step_grid_beat", "synchronous_residual",
+    "track_orders", "unresolved_pairs",
 ]

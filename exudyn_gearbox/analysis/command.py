@@ -1,28 +1,39 @@
 """The ``analyze`` command: its inputs checked against the result file, the diagnosis of one
-channel, and the diagnosis as text for people (the CLI prints it, or the JSON of
-:func:`analyze_file`; docs/analysis.md)."""
+channel (or, with ``--orders``, its order spectrum), and either as text for people (the CLI
+prints it, or the JSON of :func:`analyze_file`; docs/analysis.md)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 from exudyn_gearbox.analysis.diagnose import diagnose, parse_band, plot_diagnosis, public
-from exudyn_gearbox.errors import GearboxError
+from exudyn_gearbox.analysis.orders import DEFAULT_REFERENCE, ORDERS_SCHEMA
+from exudyn_gearbox.errors import GearboxError, ParameterError
 
 MIN_SAMPLES = 32
 """Samples a channel needs for a diagnosis [-]."""
 
 
 def analyze_file(run, channel: str, envelope: str | None = None, transient: float | None = None,
-                 plot=None, force: bool = False) -> dict:
+                 plot=None, force: bool = False, orders: bool = False, reference: str | None = None,
+                 max_order: float | None = None) -> dict:
     """The diagnosis of ``channel`` of the saved result ``run`` (``.npz``), as the JSON of
     ``analyze --json``: ``envelope`` a band ``"LOW-HIGH"`` [Hz] or ``"auto"`` (the fast
     kurtogram's), ``transient`` [s] the start of the analysed part, ``plot`` a figure path
     (``.png``, ``.pdf``, ``.svg``). Every input is checked against the file before any work;
-    a problem raises :class:`~exudyn_gearbox.errors.GearboxError` naming the option."""
+    a problem raises :class:`~exudyn_gearbox.errors.GearboxError` naming the option.
+
+    With ``orders``: the order spectrum instead (:func:`orders_file`, ``reference`` and
+    ``max_order`` belong to it)."""
     from exudyn_gearbox.outputs import nearest_names
     from exudyn_gearbox.results import SimulationResult
 
+    if orders:
+        return orders_file(run, channel, reference=reference, max_order=max_order, envelope=envelope,
+                           transient=transient, plot=plot, force=force)
+    for option, value in (("--reference", reference), ("--max-order", max_order)):
+        if value is not None:
+            raise ParameterError(f"{option} belongs to the order spectrum: give --orders too")
     run = Path(run)
     if run.suffix != ".npz":
         raise GearboxError(f"{str(run)!r}: analyze reads .npz results (simulate --out RUN.npz)")
@@ -66,6 +77,78 @@ def analyze_file(run, channel: str, envelope: str | None = None, transient: floa
     return data
 
 
+def orders_file(run, channel: str, reference: str | None = None, max_order: float | None = None,
+                envelope: str | None = None, transient: float | None = None, plot=None, force: bool = False) -> dict:
+    """The order spectrum of ``channel`` of the saved result ``run`` (``.npz``) against the angle
+    channel ``reference`` (default ``angle_input``), as the JSON of ``analyze --orders --json``
+    (:meth:`~exudyn_gearbox.analysis.orders.OrderAnalysis.to_json` with ``file`` and ``plot``):
+    ``max_order`` the highest order looked at (default: the record's Nyquist order),
+    ``transient`` [s] the start of the analysed part, ``plot`` a figure path. Inputs are checked
+    before any work; a problem raises a one-line :class:`~exudyn_gearbox.errors.ParameterError`."""
+    from exudyn_gearbox.analysis.order_plot import plot_orders
+    from exudyn_gearbox.analysis.orders import track_orders
+    from exudyn_gearbox.results import SimulationResult
+
+    run = Path(run)
+    if run.suffix != ".npz":
+        raise ParameterError(f"{str(run)!r}: analyze reads .npz results (simulate --out RUN.npz)")
+    band = None
+    if envelope is not None:
+        try:
+            band = parse_band(envelope)
+        except ValueError as exc:
+            raise ParameterError(f"--envelope {exc}") from None
+        if band == "auto":
+            raise ParameterError("--envelope auto with --orders: give the band as LOW-HIGH [Hz] (e.g. the one "
+                                 "analyze --envelope auto chose)")
+    if plot:
+        from exudyn_gearbox.files import check_output_file
+
+        plot = check_output_file(plot, force, (".png", ".pdf", ".svg"), option="--plot")
+    result = SimulationResult.load(run)
+    if result.time.size < MIN_SAMPLES:
+        raise ParameterError(f"{str(run)!r} holds only {result.time.size} samples")
+    analysis = track_orders(result, channel, reference=reference or DEFAULT_REFERENCE, max_order=max_order,
+                            t_start=transient, envelope=band)
+    data = analysis.to_json()
+    data["file"] = str(run)
+    data["plot"] = str(plot_orders(result, analysis, plot, force=force)) if plot else None
+    return data
+
+
+def order_lines(data: dict) -> list[str]:
+    """The order spectrum of :func:`orders_file` as the lines ``analyze --orders`` prints."""
+    unit = data["unit"] or "unit unknown"
+    lo, hi = data["reference_speed_hz"]
+    env = data["envelope"]
+    what = f"squared envelope of {env['band_hz'][0]:.6g}-{env['band_hz'][1]:.6g} Hz, " if env else ""
+    out = [f"{data['file']}: {what}channel {data['channel']} [{unit}] against {data['reference']}, analysed "
+           f"{data['t_start_s']:.4g} ... {data['t_end_s']:.4g} s: {data['revolutions']:.5g} revolutions at "
+           f"{lo:.5g} ... {hi:.5g} rev/s",
+           f"order resolution {data['order_resolution']:.4g} (1 / revolutions); {data['samples_per_revolution']} "
+           f"samples per revolution; Nyquist order {data['nyquist_order']:.5g}; lines looked for up to order "
+           f"{data['max_order']:.5g}, standing {data['detection']['factor']:.2f} x above the local median floor"]
+    named = data["named_orders"]
+    if named:
+        out.append("named orders: " + ", ".join(f"{k} {v:.5g}" for k, v in named.items()))
+    else:
+        out.append("named orders: none (only the references angle_input and angle_output get names, from the "
+                   "run's speeds in the file)")
+    if data["orders"]:
+        out.append(f"order lines ({len(data['orders'])} largest):")
+        out.append(f"  {'order':>10}  {'amplitude [' + unit + ']':>22}  cause")
+        for ln in data["orders"]:
+            cause = ln["cause"] or "unidentified"
+            if ln["alternatives"]:
+                cause += f" (or {', '.join(ln['alternatives'][:2])})"
+            out.append(f"  {ln['order']:10.4f}  {ln['amplitude']:22.4g}  {cause}")
+    else:
+        out.append("order lines: none detected")
+    if data["plot"]:
+        out.append(f"written: {data['plot']}")
+    return out
+
+
 def _line_table(lines, unit_text: str) -> list[str]:
     out = [f"  {'frequency [Hz]':>14}  {'order':>8}  {'amplitude [' + unit_text + ']':>22}  cause"]
     for ln in lines:
@@ -78,7 +161,10 @@ def _line_table(lines, unit_text: str) -> list[str]:
 
 
 def diagnosis_lines(data: dict) -> list[str]:
-    """The diagnosis of :func:`analyze_file` as the lines ``analyze`` prints."""
+    """The diagnosis of :func:`analyze_file` as the lines ``analyze`` prints (an order spectrum:
+    :func:`order_lines`)."""
+    if data.get("schema") == ORDERS_SCHEMA:
+        return order_lines(data)
     out = []
     unit = data["unit"] or "unit unknown"
     out.append(f"{data['file']}: channel {data['channel']} [{unit}] (unit from {data['unit_source']}), "

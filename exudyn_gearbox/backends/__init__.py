@@ -4,8 +4,10 @@ A backend is a module with
 
 * ``NAME``: its name (``"numpy"``, ``"exudyn"``);
 * ``METHODS``: the ``solver.method`` values it runs;
-* ``simulate(system, settings=None, progress=None, outputs=None, **options) -> SimulationResult``,
-  honouring the :class:`~exudyn_gearbox.outputs.OutputSpec`. Its options are listed in
+* ``simulate(system, settings, progress=None, outputs=None, **options) -> SimulationResult``,
+  integrating with the :class:`~exudyn_gearbox.parameters.run_setup.SolverSettings` ``settings``
+  (required: the system holds the physics only) and honouring the
+  :class:`~exudyn_gearbox.outputs.OutputSpec`. Its options are listed in
   :data:`REGISTRY` (they are also the keys of the ``[solver.<name>]`` table of a parameter set);
   :func:`resolve_options` refuses any other with a clear error, not a ``TypeError``.
 
@@ -14,7 +16,8 @@ A backend is a module with
 :func:`get_backend` (the Exudyn one imports Exudyn).
 
 * ``numpy``: :mod:`exudyn_gearbox.backends.numpy_backend` (compiled reference, scipy stiff solvers)
-* ``exudyn``: :mod:`exudyn_gearbox.backends.exudyn_backend` (the only module importing Exudyn)
+* ``exudyn``: :mod:`exudyn_gearbox.backends.exudyn_backend` (with its ``exudyn_*`` modules, the only
+  ones importing Exudyn)
 """
 
 from __future__ import annotations

@@ -50,7 +50,7 @@ def _unstable_message(system, status: int, t: float, dof: int, dt: float) -> str
     )
 
 
-def simulate(system, settings=None, progress=None, outputs: OutputSpec | None = None,
+def simulate(system, settings, progress=None, outputs: OutputSpec | None = None,
              store_every: int | None = None, engine: str = "numba",
              check_stability: bool = True) -> SimulationResult:
     """Integrate the gearbox from the zero initial state (as the paper).
@@ -59,8 +59,9 @@ def simulate(system, settings=None, progress=None, outputs: OutputSpec | None = 
     ----------
     system : GearboxSystem
         From :func:`~exudyn_gearbox.model.system.build_system`.
-    settings : SolverSettings, optional
-        Defaults to ``system.params.solver`` (the model options are the system's).
+    settings : SolverSettings
+        Method, step, end time and tolerances (a run setup's ``solver``; the model options
+        are the system's).
     progress : callable, optional
         Called as ``progress(fraction)`` during the run.
     outputs : OutputSpec, optional
@@ -72,7 +73,6 @@ def simulate(system, settings=None, progress=None, outputs: OutputSpec | None = 
     check_stability : bool
         Refuse an explicit run that cannot be stable (see :func:`stability_check`).
     """
-    settings = settings or system.params.solver
     if settings.method not in METHODS:
         from exudyn_gearbox.backends import backends_with_method
 
@@ -84,7 +84,7 @@ def simulate(system, settings=None, progress=None, outputs: OutputSpec | None = 
             raise ParameterError("give store_every or outputs.sample_rate, not both")
         outputs = OutputSpec(None if outputs is None else outputs.channels,
                              1.0 / (store_every * settings.dt))
-    resolved = resolve(outputs, system, settings.dt)
+    resolved = resolve(outputs, system, settings)
     if engine not in ("numba", "python"):
         raise ParameterError(f"engine = {engine!r}: must be 'numba' or 'python'")
     start = _time.perf_counter()

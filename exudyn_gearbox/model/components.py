@@ -163,7 +163,15 @@ class Channel:
     """One output signal: name, unit, description, and where a backend takes it from.
 
     ``source`` is ``"q"``, ``"v"`` or ``"a"`` (displacement, velocity, acceleration of DOF
-    ``key``) or ``"aux"`` (auxiliary output ``key`` of a force term, by name).
+    ``key``), ``"aux"`` (auxiliary output ``key`` of a force term, by name) or ``"nominal"``
+    (nominal shaft angle or speed ``key``, computed from the time axis and the operating data,
+    not from the state: :mod:`exudyn_gearbox.model.kinematics`, whose channels every system
+    adds to its registry).
+
+    ``summary`` says what a run's summary (:func:`exudyn_gearbox.summary.simulation_summary`)
+    reports of the channel, in the registry's order: ``"rms"`` (its RMS after the transient),
+    ``"mean"`` (its mean) and ``"spectrum"`` (its largest spectral lines; the first such channel
+    of the registry). Empty: not in the summary.
     """
 
     name: str
@@ -171,6 +179,7 @@ class Channel:
     description: str
     source: str
     key: str
+    summary: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, eq=False)

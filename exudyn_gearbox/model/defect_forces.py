@@ -65,18 +65,32 @@ _B_SPEED, _B_PHASE, _B_BALLS, _B_CLEAR = _B["cage_speed"], _B["cage_phase"], _B[
 _B_KRE, _B_EXP, _B_PCOS, _B_PSIN = _B["hertz_constant"], _B["exponent"], _B["pitch_cos"], _B["pitch_sin"]
 
 
-def slip_revolutions(cage_speed: float, t_end: float) -> int:
-    """Cage revolutions tabulated: those of max(2 t_end, 10 s) at the kinematic speed, + 16."""
-    return int(math.ceil(cage_speed * max(2.0 * t_end, 10.0) / (2.0 * math.pi))) + 16
+SLIP_HORIZON_FLOOR_S = 10.0
+"""[s] the cage-slip table covers at least (:func:`slip_horizon`)."""
+
+
+def slip_horizon(duration: float) -> float:
+    """[s] the cage-slip table of a system built for runs of ``duration`` [s] covers:
+    max(2 duration, :data:`SLIP_HORIZON_FLOOR_S`). The table is a cache: the kernel continues
+    it beyond its end by the same formula, with the same numbers
+    (:func:`~exudyn_gearbox.physics.bearing_defects.cage_angle_kernel`), so the horizon sets
+    the cost of a long run, never its result."""
+    return max(2.0 * duration, SLIP_HORIZON_FLOOR_S)
+
+
+def slip_revolutions(cage_speed: float, duration: float) -> int:
+    """Cage revolutions tabulated: those of :func:`slip_horizon` at the kinematic speed, + 16."""
+    return int(math.ceil(cage_speed * slip_horizon(duration) / (2.0 * math.pi))) + 16
 
 
 def defect_data(bearing, hertz_constant: float, cage_speed: float, shaft_speed_hz: float,
-                spin_speed: float, t_end: float) -> tuple[PackedLayout, np.ndarray]:
-    """(layout, packed data) of the term for ``bearing`` (its ``defect`` and cage slip)."""
+                spin_speed: float, duration: float) -> tuple[PackedLayout, np.ndarray]:
+    """(layout, packed data) of the term for ``bearing`` (its ``defect`` and cage slip), its
+    cage-slip table for runs of ``duration`` [s] (:func:`slip_revolutions`)."""
     d = bearing.defect
     slip = bearing.cage_slip
     starts = (slip_table(bearing.cage_slip_seed, slip, bearing.cage_slip_variation, cage_speed,
-                         slip_revolutions(cage_speed, t_end)) if slip else np.zeros(1))
+                         slip_revolutions(cage_speed, duration)) if slip else np.zeros(1))
     layout = defect_layout(starts.size)
     values = dict(zip(BEARING_LAYOUT.names, bearing_data(bearing, hertz_constant, cage_speed)))
     if d is None:

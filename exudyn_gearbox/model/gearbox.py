@@ -47,6 +47,12 @@ _AUX_TEXT = {
     "mesh_deflection": "mesh deflection delta along the line of action (with e_t and runout)",
     "mesh_contact": "tooth contact: +1 drive flanks, 0 teeth apart, -1 back flanks, 2 both",
 }
+_AUX_SUMMARY = {"delta_a": ("rms", "mean"), "misalignment": ("rms", "mean"),
+                "mesh_stiffness": ("mean",), "mesh_force": ("mean",)}
+"""What a run's summary reports of each mesh output (:attr:`Channel.summary`)."""
+RESONATOR_SUMMARY = ("rms", "spectrum")
+"""What a run's summary reports of bearing 1's resonator acceleration ``a_r1``, the paper's
+signal (``docs/model.md``, section 7): its RMS and its spectral lines."""
 
 
 def rotor_inertia(label: str, inertia: float, torque: float, description: str) -> Component:
@@ -74,7 +80,7 @@ def gear_body(label: str, name: str, mass: float, inertia: float) -> Component:
 
 def bearing_component(label: str, bearing, hertz_constant: float, cage_speed: float,
                       shaft_speed_hz: float, resonator_direction: str = "y",
-                      model: str = "hertz", t_end: float = 0.0) -> Component:
+                      model: str = "hertz", duration: float = 0.0, summary: tuple[str, ...] = ()) -> Component:
     """One ball bearing: rings, resonator, housing links and the ball-contact force term.
 
     Parameters
@@ -93,9 +99,14 @@ def bearing_component(label: str, bearing, hertz_constant: float, cage_speed: fl
     model : {"hertz", "linear"}
         Ball contact (the paper), or an isotropic linear spring-damper between the rings
         (``linear_stiffness``, ``linear_damping``; no force-term outputs ``F_x``, ``F_y``).
-    t_end : float
-        Length of the run [s]: a slipping cage tabulates its revolutions for it (and computes
-        those beyond on the fly).
+    duration : float
+        Length of the runs [s]: a slipping cage tabulates its revolutions for them
+        (:func:`~exudyn_gearbox.model.defect_forces.slip_horizon`; those beyond are computed on
+        the fly, with the same numbers).
+    summary : tuple of str
+        What a run's summary reports of the resonator acceleration ``a_r<label>``
+        (:attr:`~exudyn_gearbox.model.components.Channel.summary`; the paper's gearbox:
+        :data:`RESONATOR_SUMMARY` for bearing 1).
 
     A bearing with a spall (``bearing.defect``) or cage slip gets the force term of
     :mod:`~exudyn_gearbox.model.defect_forces`; a healthy one keeps the plain contact term.
@@ -115,7 +126,7 @@ def bearing_component(label: str, bearing, hertz_constant: float, cage_speed: fl
     else:
         kernel = "exudyn_gearbox.model.defect_forces:defective_bearing_contact_term"
         reference = "exudyn_gearbox.model.defect_forces:defective_bearing_term_reference"
-        layout, data = defect_data(b, hertz_constant, cage_speed, shaft_speed_hz, spin_speed, t_end)
+        layout, data = defect_data(b, hertz_constant, cage_speed, shaft_speed_hz, spin_speed, duration)
     return Component(
         name=f"bearing_{j}",
         dofs=(Dof(xs, "translation", f"bearing {j} inner ring, x"),
@@ -145,7 +156,7 @@ def bearing_component(label: str, bearing, hertz_constant: float, cage_speed: fl
             zone_kernel=(None if b.defect is None
                          else "exudyn_gearbox.model.defect_forces:defect_zone_mask"),
         ),),
-        channels=(Channel(f"a_r{j}", "m/s^2", f"acceleration of bearing {j}'s resonator", "a", yr),),
+        channels=(Channel(f"a_r{j}", "m/s^2", f"acceleration of bearing {j}'s resonator", "a", yr, summary),),
         info={"bearing": b, "shaft_speed_hz": shaft_speed_hz, "hertz_constant": hertz_constant,
               "cage_speed": cage_speed, "spin_speed": spin_speed},
     )
@@ -205,7 +216,7 @@ def gear_mesh(pinion: str, gear: str, pinion_supports, gear_supports, values: di
         dofs=(f"theta_{pinion}", f"theta_{gear}", f"y_{pinion}", f"y_{gear}") + supports,
         layout=layout,
         data=layout.pack(table=table_data, **pitch, **values),
-        aux=tuple(Channel(a, _AUX_UNITS[a], _AUX_TEXT[a], "aux", a) for a in MESH_AUX),
+        aux=tuple(Channel(a, _AUX_UNITS[a], _AUX_TEXT[a], "aux", a, _AUX_SUMMARY.get(a, ())) for a in MESH_AUX),
         reference="exudyn_gearbox.model.equations:mesh_term_reference",
         linear_standin=((values["base_radius_pinion"], -values["base_radius_gear"], -1.0, 1.0),
                         mean_stiffness, values["te_mean"]),
@@ -218,7 +229,8 @@ def paper_components(params, derived) -> list[Component]:
 
     ``derived`` holds the physics computed once by :func:`~exudyn_gearbox.model.system.build_system`:
     ``hertz_constants`` (per bearing), ``input_speed_hz``, ``output_speed_hz``, ``input_torque``,
-    ``mesh_values``, ``mesh_table_data`` and ``mesh_mean_stiffness``.
+    ``mesh_values``, ``mesh_table_data``, ``mesh_mean_stiffness`` and ``duration_s`` (the length
+    of the runs the system is built for [s], which sizes the cage-slip tables).
     """
     g, s = params.gear, params.shafts
     if len(params.bearings) != 4:
@@ -229,7 +241,7 @@ def paper_components(params, derived) -> list[Component]:
     speeds = [derived["input_speed_hz"] if j in input_bearings else derived["output_speed_hz"]
               for j in labels]
     bearings = [bearing_component(j, b, k, cage_angular_speed(b, f), f, r, params.options.bearing_model(i),
-                                  params.solver.t_end)
+                                  derived["duration_s"], RESONATOR_SUMMARY if i == 0 else ())
                 for i, (j, b, k, f, r) in enumerate(zip(labels, params.bearings, derived["hertz_constants"],
                                                         speeds, params.options.resonator_directions))]
     constant = params.options.mesh_model == "constant"

@@ -23,6 +23,7 @@ from exudyn_gearbox.errors import ParameterError
 
 from exudyn_gearbox.model.components import Assembly, LinearLink, assemble
 from exudyn_gearbox.model.kernel import force_plan, kernel_source, load_kernel
+from exudyn_gearbox.model.kinematics import with_nominal_channels
 from exudyn_gearbox.model.linear_structure import linear_arguments
 from exudyn_gearbox.layout import concatenate_layouts
 from exudyn_gearbox.parameters import GearboxParameters
@@ -95,14 +96,16 @@ class GearboxSystem:
     def terms(self):
         return self.assembly.terms
 
-    @property
+    @cached_property
     def channels(self):
-        """The channel registry (:class:`~exudyn_gearbox.model.components.Channel`, in order)."""
-        return self.assembly.channels
+        """The channel registry (:class:`~exudyn_gearbox.model.components.Channel`, in order): the
+        assembly's channels, then the nominal shaft angles and speeds (``angle_input``, ...;
+        :data:`~exudyn_gearbox.model.kinematics.NOMINAL_CHANNELS`)."""
+        return with_nominal_channels(self.assembly.channels)
 
     @cached_property
     def channel_index(self) -> dict:
-        return {ch.name: ch for ch in self.assembly.channels}
+        return {ch.name: ch for ch in self.channels}
 
     @cached_property
     def aux_names(self) -> tuple[str, ...]:
@@ -403,17 +406,26 @@ def _mesh_crack_block(params) -> dict:
             "crack_tooth": float(crack.tooth)}
 
 
-def build_system(params: GearboxParameters, components=None) -> GearboxSystem:
+def build_system(params: GearboxParameters, components=None, duration: float = 0.0) -> GearboxSystem:
     """Derive the physics from a parameter set and assemble the model (pure function).
 
     Parameters
     ----------
     params : GearboxParameters
+        The physics alone: no solver setting enters the system or its cache keys.
     components : callable or list, optional
         The topology: a list of components, or a function ``(params, derived) -> list``
         (default :func:`~exudyn_gearbox.model.gearbox.paper_components`); ``derived`` is the
         dict of derived physics documented there.
+    duration : float
+        Length of the runs the system is built for [s], >= 0: a slipping cage tabulates its
+        revolutions for max(2 duration, 10 s)
+        (:func:`~exudyn_gearbox.model.defect_forces.slip_horizon`), the default 0 for runs of
+        up to 5 s. It sets the cost of a longer run, not its result (the kernel computes the
+        revolutions beyond the table with the same numbers).
     """
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration >= 0):
+        raise ParameterError(f"duration = {duration!r} s: must be a finite number >= 0")
     from exudyn_gearbox.model.gearbox import paper_components
     from exudyn_gearbox.physics.gear_errors import resolve_gear_errors
     from exudyn_gearbox.physics.iso6336 import iso6336_stiffness
@@ -467,6 +479,7 @@ def build_system(params: GearboxParameters, components=None) -> GearboxSystem:
         "mesh_table_data": table.kernel_data(),
         "mesh_mean_stiffness": k_mean,
         "mesh_crack": _mesh_crack_block(params),
+        "duration_s": float(duration),
     }
     if components is None:
         components = paper_components

@@ -1,20 +1,23 @@
-"""The parameter document: a parameter set as the nested dict of a complete parameter file.
+"""The parameter document: what a parameter file describes, as the nested dict of a complete file.
 
-:func:`parameters_document` writes a :class:`GearboxParameters` in the layout the loader reads
-(:func:`~exudyn_gearbox.parameters.loading.parameters_from_dict`, the shipped
-``sets/*.toml``): the tables ``gear`` (with ``errors`` and ``crack``), ``shafts`` (the shaft
-geometries, their segments as tables), ``operating``, ``solver`` (with its backend sub-tables
-``numpy``, ``exudyn``), ``outputs`` and ``bearings`` by label (``"1"`` ...), with ``defect``;
-every model option under its TOML key in its table (``gear.contact_loss``, ``shafts.model``,
-``bearings.1.resonator_direction``, ...); angles in degrees under their ``_deg`` keys; and
-the top-level ``name``, ``base`` and ``paper_case``. Optional values that are absent (None)
-are left out, as in a file; ``source`` tables are not written.
+:func:`parameters_document` writes a :class:`~exudyn_gearbox.parameters.run_setup.RunSetup`
+in the layout the loader reads (:func:`~exudyn_gearbox.parameters.loading.run_from_dict`, the
+shipped ``sets/*.toml``): the tables ``gear`` (with ``errors`` and ``crack``), ``shafts`` (the
+shaft geometries, their segments as tables), ``operating``, ``solver`` (with its backend
+sub-tables ``numpy``, ``exudyn``), ``outputs`` and ``bearings`` by label (``"1"`` ...), with
+``defect``; every model option under its TOML key in its table (``gear.contact_loss``,
+``shafts.model``, ``bearings.1.resonator_direction``, ``solver.coupling``, ...); angles in
+degrees under their ``_deg`` keys; and the top-level ``name``, ``base`` and ``paper_case``.
+Optional values that are absent (None) are left out, as in a file; ``source`` tables are not
+written. :func:`physics_document` writes the physics alone (a ``solver`` table of the model
+options only, no ``outputs``), which :func:`~exudyn_gearbox.parameters.loading.parameters_from_dict`
+reads back.
 
-It is the exact inverse of the loader: ``parameters_from_dict(parameters_document(p), ...)``
-equals ``p`` in every field, and its document is the same document again. A result file
-records it as ``metadata["parameters"]`` (``exudyn-gearbox simulate --params RUN.npz`` reads
-it back: :func:`parameters_from_result`), a sweep's parameter hash is computed from it, and the
-override machinery edits it.
+It is the exact inverse of the loader: ``run_from_dict(parameters_document(s), ...)`` equals
+``s`` in every field, and its document is the same document again. A result file records it
+as ``metadata["parameters"]`` (``exudyn-gearbox simulate --params RUN.npz`` reads it back:
+:func:`~exudyn_gearbox.parameters.loading.run_from_result`), a sweep's parameter hash is
+computed from it, and the override machinery edits it.
 
 Degrees: each angle is written as the shortest decimal number of degrees whose
 ``math.radians`` is the stored radian value exactly (20.0 for ``math.radians(20)``). Every
@@ -29,24 +32,17 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
-from pathlib import Path
 
-from exudyn_gearbox.errors import GearboxError, ParameterError
 from exudyn_gearbox.parameters.core import GearboxParameters
-from exudyn_gearbox.parameters.loading import (
-    _SECTIONS,
-    SHIPPED_SETS,
-    _angle_fields,
+from exudyn_gearbox.parameters.loading import (  # noqa: F401 - DOCUMENT_FORMAT, RESULT_SUFFIXES re-exported
+    DOCUMENT_FORMAT,
+    RESULT_SUFFIXES,
+    RUN_SECTIONS,
+    SECTIONS,
+    angle_fields,
     bearing_labels,
-    parameters_from_dict,
 )
-
-DOCUMENT_FORMAT = 1
-"""``metadata["parameters_format"]`` of a result whose ``metadata["parameters"]`` is a
-parameter document (results of earlier versions held the dataclass fields, in radians)."""
-
-RESULT_SUFFIXES = (".npz", ".csv")
-"""Suffixes of result files, which ``--params`` reads the parameters of."""
+from exudyn_gearbox.parameters.run_setup import RunSetup
 
 _NEIGHBOURS = 8  # floats either side of math.degrees(x) tried when no short decimal fits
 
@@ -71,9 +67,9 @@ def exact_degrees(angle: float) -> float:
     return degrees
 
 
-def _table(obj: object) -> dict:
+def table_of(obj: object) -> dict:
     """The TOML table of one parameter dataclass (angles under ``<name>_deg``, None left out)."""
-    angles = _angle_fields(type(obj))
+    angles = angle_fields(type(obj))
     out: dict[str, object] = {}
     for f in dataclasses.fields(obj):
         value = getattr(obj, f.name)
@@ -91,63 +87,53 @@ def _table(obj: object) -> dict:
 def _value(value: object) -> object:
     """A field's value in TOML terms: a sub-table, a list (of tables), or the value itself."""
     if dataclasses.is_dataclass(value):
-        return _table(value)
+        return table_of(value)
     if isinstance(value, (tuple, list)):
         return [_value(v) for v in value]
     return value
 
 
-def parameters_document(params: GearboxParameters) -> dict:
-    """The complete parameter file of ``params`` as a nested dict (see the module docstring).
-
-    JSON- and TOML-serialisable (str, bool, int, float, lists and tables only).
-    """
+def _document(params: GearboxParameters, run: RunSetup | None) -> dict:
     doc: dict[str, object] = {"name": params.name, "base": params.base, "paper_case": params.paper_case}
-    for section in _SECTIONS:
-        doc[section] = _table(getattr(params, section))
-    doc["bearings"] = {label: _table(b) for label, b in zip(bearing_labels(len(params.bearings)),
+    for section in SECTIONS:
+        if section not in RUN_SECTIONS:
+            doc[section] = table_of(getattr(params, section))
+        elif run is not None:
+            doc[section] = table_of(getattr(run, section))
+        elif section == "solver":
+            doc[section] = {}  # the model options only (below)
+    doc["bearings"] = {label: table_of(b) for label, b in zip(bearing_labels(len(params.bearings)),
                                                              params.bearings)}
-    for table, entries in params.options.table_entries().items():
-        if table == "bearings":
+    for name, entries in params.options.table_entries().items():
+        if name == "bearings":
             for label, values in entries.items():
                 doc["bearings"][label].update(values)
         else:
-            doc[table].update(entries)
+            doc[name].update(entries)
     return doc
 
 
-def parameters_from_document(doc: object, origin: str) -> GearboxParameters:
-    """The parameter set of a complete document (as :func:`parameters_document` writes it).
+def parameters_document(setup: RunSetup) -> dict:
+    """The complete parameter file of ``setup`` as a nested dict (see the module docstring).
 
-    ``origin`` names where it came from in messages; its ``base`` must be a shipped set.
+    JSON- and TOML-serialisable (str, bool, int, float, lists and tables only).
     """
-    if not isinstance(doc, dict):
-        raise ParameterError(f"{origin}: the parameters must be a table, not {type(doc).__name__}")
-    base = doc.get("base", "default")
-    if base not in SHIPPED_SETS:
-        raise ParameterError(f"{origin}: base = {base!r}: must be one of {', '.join(SHIPPED_SETS)}")
-    return parameters_from_dict(doc, origin, base=base)
+    if not isinstance(setup, RunSetup):
+        raise TypeError(f"parameters_document takes a RunSetup (physics_document: the physics alone), "
+                        f"not {type(setup).__name__}")
+    return _document(setup.params, setup)
 
 
-def parameters_from_result(path: str | Path) -> GearboxParameters:
-    """The parameter set a result file (``.npz`` or ``.csv`` written by ``simulate --out``) was
-    run with, from its ``metadata["parameters"]``; one-line :class:`ParameterError` for a file
-    that is not a result file or whose metadata holds no parameter document."""
-    from exudyn_gearbox.results import read_metadata
+def physics_document(params: GearboxParameters) -> dict:
+    """The document of the physics alone: :func:`parameters_document` without the solver
+    settings (``solver`` holds the model options ``coupling`` and ``feedback_gain``) and without
+    ``outputs``."""
+    return _document(params, None)
 
-    where = f"result file {str(path)!r}"
-    try:
-        meta = read_metadata(path)
-    except ParameterError:
-        raise
-    except GearboxError as exc:
-        raise ParameterError(f"--params: {exc}") from None
-    if meta.get("parameters_format") != DOCUMENT_FORMAT:
-        raise ParameterError(f"--params: {where} records no complete parameter set (metadata "
-                             f"parameters_format = {meta.get('parameters_format')!r}, expected "
-                             f"{DOCUMENT_FORMAT}: written by an earlier version?); run it again from its "
-                             "parameter file")
-    try:
-        return parameters_from_document(meta.get("parameters"), "metadata['parameters']")
-    except ParameterError as exc:
-        raise ParameterError(f"--params: {where}: {exc}") from None
+
+def to_toml_dict(part: RunSetup | GearboxParameters) -> dict:
+    """The parameter document of a :class:`RunSetup` (:func:`parameters_document`, which
+    :func:`~exudyn_gearbox.parameters.loading.run_from_dict` reads back into an equal setup),
+    or of a :class:`GearboxParameters` (:func:`physics_document`, read back by
+    :func:`~exudyn_gearbox.parameters.loading.parameters_from_dict`)."""
+    return parameters_document(part) if isinstance(part, RunSetup) else physics_document(part)

@@ -1,15 +1,23 @@
-"""Reading parameter sets from TOML: the shipped sets and users' files.
+"""Reading parameter files: the shipped sets, users' TOML files, result files' documents.
 
 A TOML file has the tables ``[gear]``, ``[shafts]``, ``[operating]``, ``[solver]`` and
 ``[bearings.1]`` ... ``[bearings.4]``; keys are the dataclass field names of
-:mod:`exudyn_gearbox.parameters.core`, in SI units, except angles, which are given in degrees
-under the field name with a ``_deg`` suffix (``pressure_angle_deg = 20``). Each table may hold
-a ``source`` sub-table, mapping field names to a citation or the reasoning behind the value.
+:mod:`exudyn_gearbox.parameters.core` (and of its bearing and shaft modules, and of
+:class:`~exudyn_gearbox.parameters.run_setup.SolverSettings`), in SI units, except angles,
+which are given in degrees under the field name with a ``_deg`` suffix
+(``pressure_angle_deg = 20``). Each table may hold a ``source`` sub-table, mapping field names
+to a citation or the reasoning behind the value.
 
 A user's file is merged over a base set: ``default`` unless the file says ``base = "printed"``.
 So a file may override only a few values. An optional ``[outputs]`` table (``channels``,
 ``sample_rate``) says what a run writes. A result file (``.npz``, ``.csv``) gives the complete
-parameter set it was run with (:mod:`exudyn_gearbox.parameters.document`).
+parameter set it was run with (its parameter document:
+:mod:`exudyn_gearbox.parameters.document`).
+
+A file describes a run: :func:`load_run` returns its
+:class:`~exudyn_gearbox.parameters.run_setup.RunSetup` (physics, solver settings, outputs);
+:func:`load_parameters` returns the physics alone. Overrides by dotted path:
+:mod:`exudyn_gearbox.parameters.overrides`.
 """
 
 from __future__ import annotations
@@ -25,7 +33,7 @@ import typing
 from importlib import resources
 from pathlib import Path
 
-from exudyn_gearbox.errors import ParameterError
+from exudyn_gearbox.errors import GearboxError, ParameterError
 from exudyn_gearbox.parameters.options import BEARING_OPTION_NAMES, OPTION_NAMES, SWITCH_KEYS, ModelOptions
 from exudyn_gearbox.parameters.core import (
     BearingParams,
@@ -33,18 +41,31 @@ from exudyn_gearbox.parameters.core import (
     GearParams,
     OperatingPoint,
     ShaftParams,
-    SolverSettings,
 )
 from exudyn_gearbox.parameters.output_table import OutputSettings
+from exudyn_gearbox.parameters.run_setup import RunSetup, SolverSettings
 
 SHIPPED_SETS: tuple[str, ...] = ("default", "printed", "flexible")
-_SECTIONS: dict[str, type] = {
+SECTIONS: dict[str, type] = {
     "gear": GearParams,
     "shafts": ShaftParams,
     "operating": OperatingPoint,
     "solver": SolverSettings,
     "outputs": OutputSettings,
 }
+"""The tables of a parameter file other than ``[bearings]``, in file order, and their dataclasses."""
+RUN_SECTIONS: tuple[str, ...] = ("solver", "outputs")
+"""The tables that are no physics: a run's settings (:class:`RunSetup`), apart from the model
+options ``solver.coupling`` and ``solver.feedback_gain``, which are physics."""
+
+DOCUMENT_FORMAT = 1
+"""``metadata["parameters_format"]`` of a result whose ``metadata["parameters"]`` is a
+parameter document (results of earlier versions held the dataclass fields, in radians)."""
+
+RESULT_SUFFIXES = (".npz", ".csv")
+"""Suffixes of result files, which ``--params`` reads the parameters of."""
+
+
 def bearing_labels(n: int) -> tuple[str, ...]:
     """Labels of the bearing tables of a set with ``n`` bearings: ``"1"`` ... ``"n"``."""
     return tuple(str(j) for j in range(1, n + 1))
@@ -58,7 +79,7 @@ def _labels_of(bearings_raw: dict, origin: str) -> tuple[str, ...]:
             raise ParameterError(f"{origin}: unknown bearing {key!r}: bearings are labelled 1, 2, ... "
                                  f"consecutively (this set has {len(bearings_raw)} bearing tables)")
     return labels
-_TOP_LEVEL_KEYS = ("name", "base", "description", "paper_case", *_SECTIONS, "bearings")
+_TOP_LEVEL_KEYS = ("name", "base", "description", "paper_case", *SECTIONS, "bearings")
 
 
 def _read_toml_text(text: str, origin: str) -> dict:
@@ -88,7 +109,7 @@ def _suggest(key: str, valid: typing.Iterable[str]) -> str:
 
 
 @functools.cache
-def _field_types(cls: type) -> dict[str, object]:
+def field_types(cls: type) -> dict[str, object]:
     """Value fields of a dataclass (not bookkeeping ``_`` fields, not sub-table fields).
 
     Cached per class (read it, do not modify it): ``typing.get_type_hints`` evaluates every
@@ -98,12 +119,12 @@ def _field_types(cls: type) -> dict[str, object]:
             if not f.name.startswith("_") and not f.metadata.get("subtables")}
 
 
-def _subtable_field(cls: type) -> str | None:
+def subtable_field(cls: type) -> str | None:
     """The field that holds a table's sub-tables (``[solver.numpy]``, ...), if it has one."""
     return next((f.name for f in dataclasses.fields(cls) if f.metadata.get("subtables")), None)
 
 
-def _angle_fields(cls: type) -> tuple[str, ...]:
+def angle_fields(cls: type) -> tuple[str, ...]:
     """Fields stored in radians and written in degrees under ``<name>_deg``."""
     return tuple(f.name for f in dataclasses.fields(cls) if f.metadata.get("angle"))
 
@@ -111,17 +132,17 @@ def _angle_fields(cls: type) -> tuple[str, ...]:
 def _switch_keys(cls: type) -> tuple[str, ...]:
     """The model-option keys that a table of dataclass ``cls`` holds (:data:`SWITCH_KEYS`)."""
     table = "bearings" if cls is BearingParams else next(
-        (name for name, c in _SECTIONS.items() if c is cls), None)
+        (name for name, c in SECTIONS.items() if c is cls), None)
     return SWITCH_KEYS.get(table, ())
 
 
-def _valid_keys(cls: type) -> list[str]:
+def valid_keys(cls: type) -> list[str]:
     """Keys of a table: one per dataclass field (angles under ``_deg``), then its switches."""
-    angles = _angle_fields(cls)
-    return [f"{name}_deg" if name in angles else name for name in _field_types(cls)] + list(_switch_keys(cls))
+    angles = angle_fields(cls)
+    return [f"{name}_deg" if name in angles else name for name in field_types(cls)] + list(_switch_keys(cls))
 
 
-def _nested_dataclass(hint: object):
+def nested_dataclass(hint: object):
     """The dataclass a field holds as a sub-table (``ShaftGeometry | None``), or None."""
     if typing.get_origin(hint) is tuple:
         return None
@@ -131,21 +152,21 @@ def _nested_dataclass(hint: object):
     return None
 
 
-def _tuple_item(hint: object):
+def tuple_item(hint: object):
     """The item type of a ``tuple[X, ...]`` field (a TOML list), or None."""
     return typing.get_args(hint)[0] if typing.get_origin(hint) is tuple else None
 
 
 def _coerce_nested(value: object, hint: object, where: str, label: str, sources: dict) -> object:
     """A sub-table (nested dataclass) or a list field of a table, built and checked."""
-    cls = _nested_dataclass(hint)
+    cls = nested_dataclass(hint)
     if cls is not None:
         if not isinstance(value, dict):
             raise ParameterError(f"{where} = {value!r}: must be a table")
-        obj, src = _build_section(cls, value, where, where)
+        obj, src = build_section(cls, value, where, where)
         sources.update(src)
         return obj
-    item = _tuple_item(hint)
+    item = tuple_item(hint)
     if not isinstance(value, list):
         raise ParameterError(f"{where} = {value!r}: must be a list")
     out = []
@@ -153,7 +174,7 @@ def _coerce_nested(value: object, hint: object, where: str, label: str, sources:
         if dataclasses.is_dataclass(item):
             if not isinstance(v, dict):
                 raise ParameterError(f"{where}[{i}] = {v!r}: must be a table {{key = value, ...}}")
-            obj, src = _build_section(item, v, f"{where}.{i}", f"{where}.{i}")
+            obj, src = build_section(item, v, f"{where}.{i}", f"{where}.{i}")
             sources.update(src)
             out.append(obj)
         else:
@@ -188,7 +209,7 @@ def _radian_key_message(where: str, key: str) -> str:
             f"(the key {key!r} would be radians and is not accepted)")
 
 
-def _build_section(cls: type, raw: dict, where: str, label: str,
+def build_section(cls: type, raw: dict, where: str, label: str,
                    switches: dict | None = None) -> tuple[object, dict]:
     """The dataclass of one table; its model-option keys are moved into ``switches``
     (``"<where>.<key>" -> value``) and checked by :class:`ModelOptions`."""
@@ -197,16 +218,16 @@ def _build_section(cls: type, raw: dict, where: str, label: str,
         if key in raw and switches is not None:
             switches[f"{where}.{key}"] = raw.pop(key)
     subtables = {}
-    holder = _subtable_field(cls)
+    holder = subtable_field(cls)
     if holder is not None:  # [solver.numpy], [solver.exudyn]: backend options, checked where used
         for key in [k for k, v in raw.items() if isinstance(v, dict) and k != "source"]:
             subtables[key] = dict(raw.pop(key))
     sources = raw.pop("source", {})
     if not isinstance(sources, dict):
         raise ParameterError(f"{where}.source: must be a table of field = \"text\"")
-    types = _field_types(cls)
-    valid = _valid_keys(cls)
-    angles = _angle_fields(cls)
+    types = field_types(cls)
+    valid = valid_keys(cls)
+    angles = angle_fields(cls)
     kwargs: dict[str, object] = {}
     nested_sources: dict[str, str] = {}
     for key, value in raw.items():
@@ -217,7 +238,7 @@ def _build_section(cls: type, raw: dict, where: str, label: str,
         if key.endswith("_deg") and key[: -len("_deg")] in angles:
             name = key[: -len("_deg")]
             value = math.radians(float(_coerce(value, float, f"{where}.{key}")))
-        elif _nested_dataclass(types[key]) is not None or _tuple_item(types[key]) is not None:
+        elif nested_dataclass(types[key]) is not None or tuple_item(types[key]) is not None:
             name = key
             value = _coerce_nested(value, types[key], f"{where}.{key}", label, nested_sources)
         else:
@@ -255,23 +276,26 @@ def _merge(base: dict, override: dict) -> dict:
     return out
 
 
-def parameters_from_dict(raw: dict, origin: str, *, base: str = "default") -> GearboxParameters:
-    """Build and validate a :class:`GearboxParameters` from a nested dict (TOML layout).
 
-    ``raw`` must hold every required key (a user's file is merged over its base set first);
-    ``base`` names the shipped set that ``overridden`` compares with.
-    """
+def _read_tables(raw: dict, origin: str, base: str, *, run: bool) -> tuple[GearboxParameters, dict]:
+    """The physics of a nested TOML-layout dict, and with ``run`` its run tables built too
+    (``{"solver": SolverSettings, "outputs": OutputSettings}``), table by table in file order,
+    so that the first error of a file is the same whichever is asked for. Without ``run``,
+    the settings of ``[solver]`` are checked by name only and ``[outputs]`` is not read."""
     for key in raw:
         if key not in _TOP_LEVEL_KEYS:
             raise ParameterError(f"{origin}: unknown top-level key {key!r}{_suggest(key, _TOP_LEVEL_KEYS)}")
     sections: dict[str, object] = {}
     sources: dict[str, str] = {}
     switches: dict[str, object] = {}
-    for section, cls in _SECTIONS.items():
+    for section, cls in SECTIONS.items():
         value = raw.get(section, {})
         if not isinstance(value, dict):
             raise ParameterError(f"{origin}: [{section}] must be a table")
-        sections[section], src = _build_section(cls, value, section, section, switches)
+        if section in RUN_SECTIONS and not run:
+            sources.update(_switches_only(cls, value, section, switches))
+            continue
+        sections[section], src = build_section(cls, value, section, section, switches)
         sources.update(src)
     bearings_raw = raw.get("bearings", {})
     if not isinstance(bearings_raw, dict) or not bearings_raw:
@@ -281,11 +305,12 @@ def parameters_from_dict(raw: dict, origin: str, *, base: str = "default") -> Ge
     for key in labels:
         if not isinstance(bearings_raw[key], dict):
             raise ParameterError(f"{origin}: [bearings.{key}] must be a table")
-        bearing, src = _build_section(BearingParams, bearings_raw[key], f"bearings.{key}",
-                                      f"bearings.{key}", switches)
+        bearing, src = build_section(BearingParams, bearings_raw[key], f"bearings.{key}",
+                                     f"bearings.{key}", switches)
         bearings.append(bearing)
         sources.update(src)
-    return GearboxParameters(
+    parts = {name: sections.pop(name) for name in RUN_SECTIONS if name in sections}
+    params = GearboxParameters(
         options=_model_options(switches, labels),
         name=str(raw.get("name", origin)),
         paper_case=_coerce(raw.get("paper_case", False), bool, "paper_case"),
@@ -295,6 +320,44 @@ def parameters_from_dict(raw: dict, origin: str, *, base: str = "default") -> Ge
         toml=copy.deepcopy(raw),
         **sections,
     )
+    return params, parts
+
+
+def _switches_only(cls: type, raw: dict, where: str, switches: dict) -> dict:
+    """A run's table read for the physics alone: its model-option keys moved into ``switches``,
+    its other keys checked by name (their values are the run's, :func:`run_from_dict`); returns
+    its sources as :func:`build_section` does."""
+    raw = dict(raw)
+    for key in _switch_keys(cls):
+        if key in raw:
+            switches[f"{where}.{key}"] = raw.pop(key)
+    sources = raw.pop("source", {})
+    valid = valid_keys(cls)
+    holder = subtable_field(cls)
+    for key, value in raw.items():
+        if key not in valid and not (holder is not None and isinstance(value, dict)):
+            raise ParameterError(f"{where}: unknown key {key!r}{_suggest(key, valid)}")
+    if not isinstance(sources, dict):
+        raise ParameterError(f"{where}.source: must be a table of field = \"text\"")
+    return {f"{where}.{k}": v for k, v in sources.items() if not isinstance(v, dict)}
+
+
+def run_from_dict(raw: dict, origin: str, *, base: str = "default") -> RunSetup:
+    """Build and validate the :class:`RunSetup` of a nested dict (TOML layout): the physics,
+    the ``[solver]`` settings and the ``[outputs]`` table.
+
+    ``raw`` must hold every required key (a user's file is merged over its base set first);
+    ``base`` names the shipped set that ``overridden`` compares with.
+    """
+    params, parts = _read_tables(raw, origin, base, run=True)
+    return RunSetup(params, parts["solver"], parts["outputs"])
+
+
+def parameters_from_dict(raw: dict, origin: str, *, base: str = "default") -> GearboxParameters:
+    """Build and validate the physics (:class:`GearboxParameters`) of a nested dict (TOML
+    layout); of ``[solver]`` only the model options are read (the settings' keys are checked
+    by name), ``[outputs]`` not at all (:func:`run_from_dict` reads them)."""
+    return _read_tables(raw, origin, base, run=False)[0]
 
 
 def _model_options(switches: dict, labels: tuple[str, ...]) -> ModelOptions:
@@ -322,9 +385,12 @@ def _model_options(switches: dict, labels: tuple[str, ...]) -> ModelOptions:
     return ModelOptions(**kwargs)
 
 
-def load_parameters(spec: str | Path = "default") -> GearboxParameters:
-    """Load a shipped set by name (``"default"``, ``"printed"``), a user's TOML file or the
-    parameters of a result file (``.npz``, ``.csv`` written by ``simulate --out``).
+
+def load_run(spec: str | Path = "default") -> RunSetup:
+    """Load what a parameter file describes: a shipped set by name (``"default"``,
+    ``"printed"``, ``"flexible"``), a user's TOML file or the parameters of a result file
+    (``.npz``, ``.csv`` written by ``simulate --out``), as a :class:`RunSetup` (physics, solver
+    settings, outputs).
 
     A user's file is merged over ``default`` (or over the set named by its ``base`` key), so it
     may set only some values; an empty file is the base set (its ``overridden`` is empty). A
@@ -335,9 +401,8 @@ def load_parameters(spec: str | Path = "default") -> GearboxParameters:
     """
     spec_str = str(spec)
     if spec_str in SHIPPED_SETS:
-        return parameters_from_dict(_shipped_raw(spec_str), spec_str, base=spec_str)
+        return run_from_dict(_shipped_raw(spec_str), spec_str, base=spec_str)
     from exudyn_gearbox.files import check_input_file
-    from exudyn_gearbox.parameters.document import RESULT_SUFFIXES, parameters_from_result
 
     if Path(spec_str).suffix not in (".toml", *RESULT_SUFFIXES) and not os.path.lexists(spec_str):
         raise ParameterError(
@@ -346,7 +411,7 @@ def load_parameters(spec: str | Path = "default") -> GearboxParameters:
         )
     path = check_input_file(spec_str, "parameter file", ParameterError, "a TOML file")  # a folder, a FIFO: said so
     if path.suffix in RESULT_SUFFIXES:  # the complete set a result was run with
-        return parameters_from_result(path)
+        return run_from_result(path)
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
@@ -367,18 +432,30 @@ def load_parameters(spec: str | Path = "default") -> GearboxParameters:
     merged.pop("base", None)
     merged["name"] = user.get("name", path.stem)
     merged["paper_case"] = user.get("paper_case", False)  # a user's file is not the paper's case unless it says so
-    params = parameters_from_dict(merged, str(path), base=base_name)
+    setup = run_from_dict(merged, str(path), base=base_name)
     if isinstance(user_bearings, dict):
-        _refuse_inner_supports(params, [f"bearings.{j}.{k}" for j, table in user_bearings.items()
-                                        if isinstance(table, dict) for k in table], str(path))
-    return params
+        refuse_inner_supports(setup.params, [f"bearings.{j}.{k}" for j, table in user_bearings.items()
+                                             if isinstance(table, dict) for k in table], str(path))
+    return setup
+
+
+def load_parameters(spec: str | Path = "default") -> GearboxParameters:
+    """The physics of a parameter file (:func:`load_run`'s ``params``): a shipped set by name,
+    a user's TOML file or a result file; the whole file is read and checked."""
+    return load_run(spec).params
+
+
+@functools.lru_cache(maxsize=None)
+def shipped_run(name: str) -> RunSetup:
+    """The shipped set ``name`` as loaded (one object per process: do not modify it)."""
+    return load_run(name)
 
 
 INNER_SUPPORT_KEYS = ("stiffness_inner_x", "stiffness_inner_y", "damping_inner_x", "damping_inner_y")
 """Bearing keys of the rigid shafts' inner-ring springs: not used by beam shafts."""
 
 
-def _refuse_inner_supports(params: GearboxParameters, paths, origin: str) -> None:
+def refuse_inner_supports(params: GearboxParameters, paths, origin: str) -> None:
     """With beam shafts, a user's value for an inner-ring spring would be silently unused: refuse it."""
     if params.options.shaft_model != "beam":
         return
@@ -388,225 +465,42 @@ def _refuse_inner_supports(params: GearboxParameters, paths, origin: str) -> Non
                              "ring rides on its shaft station); remove it")
 
 
-# --- the TOML layout of a parameter set, and overrides by dotted path --------------------
-def _schema(n_bearings: int) -> dict:
-    """Tables of a parameter file: a dict of sub-tables, or a dataclass (its keys)."""
-    return {**_SECTIONS, "bearings": {key: BearingParams for key in bearing_labels(n_bearings)}}
 
+# --- the parameter document of a result file ------------------------------------------------
+def run_from_document(doc: object, origin: str) -> RunSetup:
+    """The :class:`RunSetup` of a complete parameter document (as
+    :func:`~exudyn_gearbox.parameters.document.parameters_document` writes it).
 
-def to_toml_dict(params: GearboxParameters) -> dict:
-    """The parameter document of ``params``, the nested TOML-layout dict that
-    :func:`parameters_from_dict` reads back into an equal set
-    (:func:`~exudyn_gearbox.parameters.document.parameters_document`)."""
-    from exudyn_gearbox.parameters.document import parameters_document
-
-    return parameters_document(params)
-
-
-def _flat_values(obj: object, prefix: str) -> dict[str, object]:
-    """Dotted path -> value (angles in radians, under their ``_deg`` path) of a dataclass."""
-    angles = _angle_fields(type(obj))
-    out: dict[str, object] = {}
-    for f in dataclasses.fields(obj):
-        if f.name.startswith("_"):
-            continue
-        value = getattr(obj, f.name)
-        key = f"{prefix}{f.name}_deg" if f.name in angles else f"{prefix}{f.name}"
-        if f.metadata.get("subtables"):
-            out.update({f"{prefix}{name}.{k}": v for name, table in (value or {}).items()
-                        for k, v in table.items()})
-        elif dataclasses.is_dataclass(value):
-            out.update(_flat_values(value, key + "."))
-        elif value is None and _nested_dataclass(f.type if not isinstance(f.type, str) else
-                                                 typing.get_type_hints(type(obj))[f.name]) is not None:
-            continue  # an absent nested table: no values
-        elif isinstance(value, tuple):
-            for i, v in enumerate(value):
-                out.update(_flat_values(v, f"{key}.{i}.") if dataclasses.is_dataclass(v)
-                           else {f"{key}.{i}": v})
-        else:
-            out[key] = value
-    return out
-
-
-def _flat(params: GearboxParameters) -> dict[str, object]:
-    """Dotted path -> value of every key, table by table, each table's switches after its values."""
-    switches = params.options.table_entries()
-    out: dict[str, object] = {}
-    for section in _SECTIONS:
-        out.update(_flat_values(getattr(params, section), f"{section}."))
-        out.update({f"{section}.{k}": v for k, v in switches.get(section, {}).items()})
-    for key, b in zip(bearing_labels(len(params.bearings)), params.bearings):
-        out.update(_flat_values(b, f"bearings.{key}."))
-        out.update({f"bearings.{key}.{k}": v for k, v in switches["bearings"].get(key, {}).items()})
-    return out
-
-
-@functools.lru_cache(maxsize=None)
-def _shipped(name: str) -> GearboxParameters:
-    return load_parameters(name)
-
-
-def overridden_paths(params: GearboxParameters) -> tuple[str, ...]:
-    """Dotted paths whose values in ``params`` differ from its base set, in file order."""
-    base = _flat(_shipped(params.base if params.base in SHIPPED_SETS else "default"))
-    mine = _flat(params)
-    missing = object()
-    # an optional value that is absent (None) in one set and missing in the other is no change
-    paths = [k for k in mine if base.get(k, None if mine[k] is None else missing) != mine[k]]
-    paths += [k for k in base if k not in mine and base[k] is not None]
-    return tuple(paths)
-
-
-def _leaf_paths(node: object, prefix: str) -> list[str]:
-    if isinstance(node, tuple):  # a list of tables (see _check_path)
-        node = node[0]
-    if isinstance(node, dict):
-        return [p for key, sub in node.items() for p in _leaf_paths(sub, f"{prefix}{key}.")]
-    return [f"{prefix}{key}" for key in _valid_keys(node)]
-
-
-def _nearest_path(path: str, node: object, prefix: str) -> str:
-    candidates = _leaf_paths(node, prefix)
-    match = difflib.get_close_matches(path, candidates, n=1, cutoff=0.6)
-    return f" (did you mean {match[0]!r}?)" if match else ""
-
-
-def _check_path(path: str, node: object) -> list[str]:
-    """Segments of a valid override path; else one-line ParameterError with the nearest path."""
-    where = f"override {path!r}"
-    if not isinstance(path, str) or not path:
-        raise ParameterError(f"override {path!r}: a path must be a non-empty string like 'gear.module'")
-    segments = path.split(".")
-    prefix = ""
-    for i, seg in enumerate(segments):
-        last = i == len(segments) - 1
-        table = prefix[:-1] or "the top level"
-        if isinstance(node, dict):
-            if seg not in node:
-                if prefix == "bearings.":
-                    raise ParameterError(f"{where}: unknown bearing {seg!r}: bearings are "
-                                         f"{', '.join(node)}")
-                raise ParameterError(f"{where}: no key {seg!r} in {table}"
-                                     f"{_nearest_path(path, node, prefix)}")
-            if last:
-                example = _leaf_paths(node[seg], f"{prefix}{seg}.")[0]
-                raise ParameterError(f"{where} names a table, not a value (e.g. {example!r})")
-            node, prefix = node[seg], f"{prefix}{seg}."
-            continue
-        # a dataclass: its keys are values, sub-tables (nested dataclasses) or lists
-        if isinstance(node, tuple):  # a list of tables: this segment is the index
-            if not seg.isdigit():
-                raise ParameterError(f"{where}: {seg!r} must be a 0-based list index")
-            if last:
-                raise ParameterError(f"{where} names a list entry, not a value")
-            node, prefix = node[0], f"{prefix}{seg}."
-            continue
-        if _subtable_field(node) is not None and not last and len(segments) == i + 2:
-            break  # [solver.<backend>].<option>: checked by the backend where it is used
-        if seg in _angle_fields(node):
-            raise ParameterError(f"{where}: angles are given in degrees: use '{prefix}{seg}_deg'")
-        if seg not in _valid_keys(node):
-            raise ParameterError(f"{where}: no key {seg!r} in [{table}]"
-                                 f"{_nearest_path(path, node, prefix)}")
-        hint = _field_types(node).get(seg)
-        if not last and hint is not None and _nested_dataclass(hint) is not None:
-            node, prefix = _nested_dataclass(hint), f"{prefix}{seg}."
-            continue
-        if not last and hint is not None and _tuple_item(hint) is not None:
-            item = _tuple_item(hint)
-            if dataclasses.is_dataclass(item):
-                node, prefix = (item,), f"{prefix}{seg}."
-                continue
-            if len(segments) == i + 2 and segments[-1].isdigit():
-                break  # an element of a list of values
-        if not last:
-            raise ParameterError(f"{where}: {prefix}{seg} is a value, not a table")
-        nested = _nested_dataclass(hint) if hint is not None else None
-        if nested is not None:
-            example = f"{prefix}{seg}.{_valid_keys(nested)[0]}"
-            raise ParameterError(f"{where} names a table, not a value (e.g. {example!r})")
-    return segments
-
-
-def set_path(raw: dict, path: str, value: object) -> None:
-    """Set a dotted ``path`` in a nested TOML dict in place, creating missing tables.
-
-    A segment that is a 0-based integer indexes a list (``a.segments.0.length``); the index
-    one past the end appends. Only the structure is checked here; the values and the required
-    keys of a created table are checked when the dict is built.
+    ``origin`` names where it came from in messages; its ``base`` must be a shipped set.
     """
-    segments = path.split(".")
-    node: object = raw
-    for i, seg in enumerate(segments):
-        last = i == len(segments) - 1
-        new: object = value if last else ([] if segments[i + 1].isdigit() else {})
-        if isinstance(node, list):
-            index = _list_index(node, seg, segments[: i + 1])
-            if index == len(node):
-                node.append(new)
-            elif last:
-                node[index] = value
-            node = node[index]
-        elif isinstance(node, dict):
-            if last or seg not in node:
-                node[seg] = new
-            node = node[seg]
-        else:
-            raise ParameterError(f"override {path!r}: {'.'.join(segments[:i])} is a value, not a table")
+    if not isinstance(doc, dict):
+        raise ParameterError(f"{origin}: the parameters must be a table, not {type(doc).__name__}")
+    base = doc.get("base", "default")
+    if base not in SHIPPED_SETS:
+        raise ParameterError(f"{origin}: base = {base!r}: must be one of {', '.join(SHIPPED_SETS)}")
+    return run_from_dict(doc, origin, base=base)
 
 
-def _list_index(items: list, seg: str, segments: list[str]) -> int:
-    where = ".".join(segments)
-    if not seg.isdigit():
-        raise ParameterError(f"override {where!r}: {seg!r} must be a 0-based list index")
-    index = int(seg)
-    if index > len(items):
-        raise ParameterError(f"override {where!r}: index {index} out of range, the list has "
-                             f"{len(items)} element{'s' if len(items) != 1 else ''} (0-based; "
-                             f"{len(items)} appends)")
-    return index
+def run_from_result(path: str | Path) -> RunSetup:
+    """What a result file (``.npz`` or ``.csv`` written by ``simulate --out``) was run with: its
+    physics, solver settings and ``[outputs]`` table, from its ``metadata["parameters"]``;
+    one-line :class:`ParameterError` for a file that is not a result file or whose metadata
+    holds no parameter document."""
+    from exudyn_gearbox.results import read_metadata
 
-
-def override_parameters(params: GearboxParameters, overrides: typing.Mapping[str, object]) -> GearboxParameters:
-    """Copy of ``params`` with values set by dotted path, validated as the TOML loader does.
-
-    Paths are the TOML keys: ``"operating.input_speed"``, ``"bearings.1.radial_clearance"``
-    (bearings by their label 1-4), list elements by a 0-based index, angles only under their
-    ``_deg`` key (``"gear.pressure_angle_deg"``). Values are as in TOML (an int is fine for a
-    float). A bad path or value raises a one-line :class:`ParameterError` naming the path and,
-    for an unknown path, the nearest valid one. Name, base and sources are kept, ``paper_case``
-    is lost, and ``overrides`` of the copy records these overrides after those of ``params``.
-    """
-    if not overrides:
-        return params
-    schema = _schema(len(params.bearings))
-    raw = to_toml_dict(params)
-    raw["paper_case"] = False
-    for path, value in overrides.items():
-        _check_path(path, schema)
-        set_path(raw, path, copy.deepcopy(value))
-    new = parameters_from_dict(raw, params.name, base=params.base)
-    _refuse_inner_supports(new, list(overrides), "override")
-    return dataclasses.replace(new, sources=params.sources,
-                               overrides={**params.overrides, **copy.deepcopy(dict(overrides))})
-
-
-def parse_assignment(text: str) -> tuple[str, object]:
-    """``"PATH=VALUE"`` (as given to ``--set``) -> (path, value), the value parsed as TOML.
-
-    ``2e-5`` is a float, ``40`` an int, ``true`` a bool, ``'rk4'`` or ``"rk4"`` a string; a bare
-    word that is no TOML value (``rk4``) is taken as the string itself.
-    """
-    path, sep, value_text = text.partition("=")
-    path = path.strip()
-    if not sep or not path:
-        raise ParameterError(f"--set {text!r}: expected PATH=VALUE, e.g. operating.input_speed=40")
-    value_text = value_text.strip()
+    where = f"result file {str(path)!r}"
     try:
-        parsed = tomllib.loads("v = " + value_text)
-    except tomllib.TOMLDecodeError:
-        return path, value_text
-    if set(parsed) != {"v"}:
-        return path, value_text
-    return path, parsed["v"]
+        meta = read_metadata(path)
+    except ParameterError:
+        raise
+    except GearboxError as exc:
+        raise ParameterError(f"--params: {exc}") from None
+    if meta.get("parameters_format") != DOCUMENT_FORMAT:
+        raise ParameterError(f"--params: {where} records no complete parameter set (metadata "
+                             f"parameters_format = {meta.get('parameters_format')!r}, expected "
+                             f"{DOCUMENT_FORMAT}: written by an earlier version?); run it again from its "
+                             "parameter file")
+    try:
+        return run_from_document(meta.get("parameters"), "metadata['parameters']")
+    except ParameterError as exc:
+        raise ParameterError(f"--params: {where}: {exc}") from None

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 from exudyn_gearbox._compiled import njit
 from exudyn_gearbox.parameters.core import GearParams, transverse_contact_ratio
+from exudyn_gearbox.parameters.pitch_geometry import base_radius, centre_distance, pitch_radius
 
 __all__ = ["TOOTH_MODELS", "GearPairGeometry", "involute", "centres_angle", "operating_geometry", "root_half_angle",
            "tooth_limits"]
@@ -130,7 +131,7 @@ class GearPairGeometry:
         m = float(gear.module)
         alpha = float(gear.pressure_angle)
         z1, z2 = int(gear.teeth_pinion), int(gear.teeth_gear)
-        r1, r2 = 0.5 * m * z1, 0.5 * m * z2
+        r1, r2 = pitch_radius(m, z1), pitch_radius(m, z2)
         ha, hf = gear.addendum_coefficient * m, gear.dedendum_coefficient * m
         return cls(
             module=m,
@@ -139,13 +140,13 @@ class GearPairGeometry:
             pressure_angle=alpha,
             pitch_radius_pinion=r1,
             pitch_radius_gear=r2,
-            base_radius_pinion=r1 * math.cos(alpha),
-            base_radius_gear=r2 * math.cos(alpha),
+            base_radius_pinion=base_radius(m, z1, alpha),
+            base_radius_gear=base_radius(m, z2, alpha),
             addendum_radius_pinion=r1 + ha,
             addendum_radius_gear=r2 + ha,
             root_radius_pinion=r1 - hf,
             root_radius_gear=r2 - hf,
-            center_distance=r1 + r2,
+            center_distance=centre_distance(m, z1, z2),
             base_pitch=math.pi * m * math.cos(alpha),
         )
 

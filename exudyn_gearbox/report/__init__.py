@@ -128,8 +128,8 @@ def build_report(
 
     Parameters
     ----------
-    params_spec : str, Path or GearboxParameters
-        Parameter set (name or TOML path) the cases run with. The paper's cases (Fig. 6, 8, 10,
+    params_spec : str, Path or RunSetup
+        Parameter set (name or TOML path, or its run setup) the cases run with. The paper's cases (Fig. 6, 8, 10,
         11, Tables 3, 4, printed set) run only when it is marked ``paper_case`` (the shipped
         ``default`` and ``printed`` sets); the generic cases run on any set.
     out_dir : path
@@ -150,7 +150,7 @@ def build_report(
         The content of ``metrics.json`` (``verdicts`` lists ``{"case", "id", "verdict",
         "summary", "time_s"}``).
     """
-    from exudyn_gearbox.parameters import GearboxParameters, load_parameters, overridden_paths
+    from exudyn_gearbox.parameters import RunSetup, load_run, overridden_paths
     from exudyn_gearbox.report import html as html_writer
     from exudyn_gearbox.report.cases import CASES
     from exudyn_gearbox.report.runner import run_cases
@@ -161,11 +161,12 @@ def build_report(
         raise GearboxError(f"jobs = {jobs!r}: must be an integer >= 1")
     n_workers = jobs or os.cpu_count() or 1
     start = time.perf_counter()
-    params = params_spec if isinstance(params_spec, GearboxParameters) else load_parameters(params_spec)
+    setup = params_spec if isinstance(params_spec, RunSetup) else load_run(params_spec)
+    params = setup.params
     st = ReportSettings.quick_settings() if quick else ReportSettings.full()
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".tmp", dir=out_dir.parent))
     try:
-        ctx = ReportContext(params, st, tmp, is_paper_case(params), set_label(params))
+        ctx = ReportContext(setup, st, tmp, is_paper_case(setup), set_label(setup))
         case_list, outputs = run_cases(ctx, CASES, n_workers, progress, 0.9)
         if progress:
             progress(0.97)
@@ -180,7 +181,7 @@ def build_report(
         metrics = {
             "parameter_set": params.name,
             "parameter_set_label": ctx.label,
-            "overridden": list(overridden_paths(params)),
+            "overridden": list(overridden_paths(setup)),
             "paper_case": ctx.paper_case,
             "quick": quick,
             "settings": {

@@ -52,17 +52,26 @@ class ReportSettings:
 
 @dataclass
 class ReportContext:
-    """What every case sees: the parameter set, its label, the settings, the output folder.
+    """What every case sees: the run setup of the parameter set, its label, the settings, the
+    output folder.
 
-    ``paper_case``: the set is marked ``paper_case = true`` and has no overrides, so the
-    paper's cases run and compare with :mod:`~exudyn_gearbox.report.paper_values`.
+    ``run``: the :class:`~exudyn_gearbox.parameters.run_setup.RunSetup` of the set (its solver
+    settings are the template of the cases' runs, which choose their own lengths and steps);
+    :attr:`params`: its physics. ``paper_case``: the set is marked ``paper_case = true`` and has
+    no overrides, so the paper's cases run and compare with
+    :mod:`~exudyn_gearbox.report.paper_values`.
     """
 
-    params: object
+    run: object
     settings: ReportSettings
     out_dir: Path
     paper_case: bool
     label: str
+
+    @property
+    def params(self):
+        """The physics of the set (``run.params``)."""
+        return self.run.params
 
     @property
     def speeds(self) -> tuple[float, ...]:
@@ -79,14 +88,16 @@ class ReportContext:
         return min(self.speeds)
 
 
-def is_paper_case(params) -> bool:
-    """The set is marked ``paper_case`` and nothing in it differs from its shipped base set."""
-    return bool(getattr(params, "paper_case", False)) and not overridden_paths(params)
+def is_paper_case(setup) -> bool:
+    """The set is marked ``paper_case`` and nothing in it, its solver settings included,
+    differs from its shipped base set (``setup``: a RunSetup)."""
+    return bool(setup.params.paper_case) and not overridden_paths(setup)
 
 
-def set_label(params) -> str:
-    """``name`` and, for a user's file, the base set and the keys it overrides."""
-    changed = overridden_paths(params)
+def set_label(setup) -> str:
+    """``name`` and, for a user's file, the base set and the keys it overrides (of a RunSetup)."""
+    params = setup.params
+    changed = overridden_paths(setup)
     if not changed:
         return params.name if params.name == params.base else f"{params.name} (= {params.base})"
     shown = ", ".join(changed[:12]) + (f", ... ({len(changed)} in all)" if len(changed) > 12 else "")

@@ -76,10 +76,10 @@ def line_frequency(name: str, bearing: int, metadata: dict, shaft: str = "f_r1")
     return parse_line(text).value(metadata)
 
 
-def fault_parameters(params, location: str | None, bearing: int = 1, angle: float | None = None,
+def fault_parameters(setup, location: str | None, bearing: int = 1, angle: float | None = None,
                      te_amplitude: float | None = 1e-6, t_end: float = 1.2, **spall):
-    """``params`` with a spall on bearing ``bearing`` (1-based; None: healthy), at the fault
-    cases' operating point (``te_amplitude`` [m], None keeps the set's; ``t_end`` [s]).
+    """The run setup ``setup`` with a spall on bearing ``bearing`` (1-based; None: healthy), at
+    the fault cases' operating point (``te_amplitude`` [m], None keeps the set's; ``t_end`` [s]).
 
     The outer-race spall is put at the azimuth of the bearing's static load (``angle`` None),
     where the balls carry load as they pass; inner and ball spalls start at angle 0."""
@@ -87,15 +87,15 @@ def fault_parameters(params, location: str | None, bearing: int = 1, angle: floa
     from exudyn_gearbox.simulation import with_overrides
 
     changes = {} if te_amplitude is None else {"gear.te_amplitude": te_amplitude}
-    params = with_overrides(params, changes, t_end=t_end)
+    setup = with_overrides(setup, changes, t_end=t_end)
     if location is None:
-        return params
+        return setup
     if angle is None:
-        angle = load_azimuth(params, bearing) if location == "outer" else 0.0
+        angle = load_azimuth(setup.params, bearing) if location == "outer" else 0.0
     defect = BearingDefect(location=location, angle=angle, ball=0, **dict(SPALL, **spall))
-    bearings = list(params.bearings)
+    bearings = list(setup.params.bearings)
     bearings[bearing - 1] = dataclasses.replace(bearings[bearing - 1], defect=defect)
-    return dataclasses.replace(params, bearings=tuple(bearings))
+    return dataclasses.replace(setup, params=dataclasses.replace(setup.params, bearings=tuple(bearings)))
 
 
 def load_azimuth(params, bearing: int = 1) -> float:
@@ -189,9 +189,10 @@ def evaluate(result, location: str, bearing: int = 1, shaft: str = "f_r1", band=
             "impulses": impulses, "unit": f"({result.unit(channel)})^2", "pass": bool(ok), "ses": ses}
 
 
-def run_fault_cases(params, bearing: int = 1, locations=("outer", "inner", "ball"), progress=None,
+def run_fault_cases(setup, bearing: int = 1, locations=("outer", "inner", "ball"), progress=None,
                     **options) -> dict:
-    """Simulate the healthy case and each fault on bearing ``bearing`` and evaluate them.
+    """Simulate the healthy case and each fault on bearing ``bearing`` of the run setup
+    ``setup`` and evaluate them.
 
     ``options`` go to :func:`fault_parameters` (``te_amplitude``, ``t_end``, spall keys).
     Returns ``{location: evaluation}`` (:func:`evaluate`) plus ``"healthy"`` (the healthy
@@ -201,18 +202,18 @@ def run_fault_cases(params, bearing: int = 1, locations=("outer", "inner", "ball
     from exudyn_gearbox.model.system import build_system
     from exudyn_gearbox.outputs import OutputSpec
 
-    healthy_params = fault_parameters(params, None, bearing, **{k: v for k, v in options.items()
+    healthy_setup = fault_parameters(setup, None, bearing, **{k: v for k, v in options.items()
                                                                  if k in ("te_amplitude", "t_end")})
     spec = OutputSpec((f"a_r{bearing}",))
-    healthy_system = build_system(healthy_params)
+    healthy_system = build_system(healthy_setup.params, duration=healthy_setup.solver.t_end)
     f_r = healthy_system.shaft_speed_of_bearing(bearing - 1)
     shaft = "f_r1" if f_r == healthy_system.input_speed else "f_r2"
-    healthy = numpy_backend.simulate(healthy_system, healthy_params.solver, outputs=spec)
+    healthy = numpy_backend.simulate(healthy_system, healthy_setup.solver, outputs=spec)
     healthy_ses = envelope_of(healthy, f"a_r{bearing}")
     out = {}
     for k, location in enumerate(locations):
-        p = fault_parameters(params, location, bearing, **options)
-        run = numpy_backend.simulate(build_system(p), p.solver, outputs=spec)
+        p = fault_parameters(setup, location, bearing, **options)
+        run = numpy_backend.simulate(build_system(p.params, duration=p.solver.t_end), p.solver, outputs=spec)
         out[location] = evaluate(run, location, bearing, shaft, healthy_ses=healthy_ses)
         out[location]["healthy"] = evaluate(healthy, location, bearing, shaft)
         if progress:
@@ -221,18 +222,19 @@ def run_fault_cases(params, bearing: int = 1, locations=("outer", "inner", "ball
     return out
 
 
-def crack_parameters(params, member: str = "pinion", tooth: int = 0, depth_fraction: float = 0.5,
+def crack_parameters(setup, member: str = "pinion", tooth: int = 0, depth_fraction: float = 0.5,
                      angle_deg: float = 45.0, t_end: float = 1.0):
-    """``params`` with a root crack of ``depth_fraction`` of the deepest the model represents
+    """The run setup ``setup`` with a root crack of ``depth_fraction`` of the deepest the model represents
     (:func:`~exudyn_gearbox.physics.tooth_crack.max_crack_depth`) at ``angle_deg``, run for
     ``t_end`` [s]; ``depth_fraction`` None: healthy (the same run length)."""
     from exudyn_gearbox.physics.tooth_crack import max_crack_depth
     from exudyn_gearbox.simulation import with_overrides
 
     if depth_fraction is None:
-        return with_overrides(params, {}, t_end=t_end)
+        return with_overrides(setup, {}, t_end=t_end)
+    params = setup.params
     q_max = max_crack_depth(params.gear, member, math.radians(angle_deg), params.options.tooth_model)
-    return with_overrides(params, {"gear.crack.member": member, "gear.crack.tooth": tooth,
+    return with_overrides(setup, {"gear.crack.member": member, "gear.crack.tooth": tooth,
                                    "gear.crack.depth": depth_fraction * q_max,
                                    "gear.crack.angle_deg": angle_deg}, t_end=t_end)
 
@@ -318,8 +320,9 @@ def evaluate_crack(result, healthy, shaft: str = "f_r1", channel: str = "a_r1", 
             "unit": result.unit(channel), "pass": bool(ok)}
 
 
-def run_crack_case(params, member: str = "pinion", t_end: float = 1.0, **crack) -> dict:
-    """Simulate the healthy and the cracked gearbox (``crack``: :func:`crack_parameters`'s keys)
+def run_crack_case(setup, member: str = "pinion", t_end: float = 1.0, **crack) -> dict:
+    """Simulate the healthy and the cracked gearbox of the run setup ``setup`` (``crack``:
+    :func:`crack_parameters`'s keys)
     and evaluate the crack's signature (:func:`evaluate_crack`) on ``a_r1``."""
     from exudyn_gearbox.backends import numpy_backend
     from exudyn_gearbox.model.system import build_system
@@ -328,8 +331,9 @@ def run_crack_case(params, member: str = "pinion", t_end: float = 1.0, **crack) 
     spec = OutputSpec(("a_r1", "mesh_stiffness"))
     runs = {}
     for label, fraction in (("healthy", None), ("crack", crack.pop("depth_fraction", 0.5))):
-        p = crack_parameters(params, member, depth_fraction=fraction, t_end=t_end, **crack)
-        runs[label] = numpy_backend.simulate(build_system(p), p.solver, outputs=spec)
+        p = crack_parameters(setup, member, depth_fraction=fraction, t_end=t_end, **crack)
+        runs[label] = numpy_backend.simulate(build_system(p.params, duration=p.solver.t_end), p.solver,
+                                             outputs=spec)
     t_start = 0.2 if t_end > 0.5 else 0.4 * t_end
     out = evaluate_crack(runs["crack"], runs["healthy"], "f_r1" if member == "pinion" else "f_r2",
                          t_start=t_start)

@@ -498,17 +498,18 @@ class SweepResult:
         return cases
 
     def parameters(self, case_id: int):
-        """The complete :class:`~exudyn_gearbox.parameters.GearboxParameters` of a case (run or
-        not): the manifest's ``parameters`` document with the case's ``set`` values on top."""
-        from exudyn_gearbox.parameters import override_parameters
-        from exudyn_gearbox.parameters.document import parameters_from_document
+        """The complete parameter set of a case (run or not), as its
+        :class:`~exudyn_gearbox.parameters.run_setup.RunSetup` (physics, solver settings, outputs):
+        the manifest's ``parameters`` document with the case's ``set`` values on top."""
+        from exudyn_gearbox.parameters import override_run
+        from exudyn_gearbox.parameters.loading import run_from_document
 
         case = self._case_entries(case_id)[case_id]
         if "parameters" not in self.manifest or "set" not in case:
             raise GearboxError(f"{str(self.path / MANIFEST)!r} records no parameters (written by an earlier "
                                "version): run the sweep's spec again")
-        base = parameters_from_document(self.manifest["parameters"], f"{MANIFEST} parameters")
-        return override_parameters(base, case["set"])
+        base = run_from_document(self.manifest["parameters"], f"{MANIFEST} parameters")
+        return override_run(base, case["set"])
 
     def result(self, case_id: int):
         """The stored waveforms of a complete case as a :class:`SimulationResult` (at the sweep's

@@ -54,8 +54,11 @@ _ADDRESS = re.compile(r"^(?:(" + "|".join(SCHEDULER_PROTOCOLS) + r")://)?"
                       r"(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9](?:[A-Za-z0-9.-]*[A-Za-z0-9])?):(\d{1,5})$")
 
 
-def run_case(params, channels, sample_rate, backend: str = "numpy", reduce=None) -> dict:
-    """Simulate one case on a worker; return its arrays, or its error (never raises).
+def run_case(setup, channels, sample_rate, backend: str = "numpy", reduce=None) -> dict:
+    """Simulate one case (a :class:`~exudyn_gearbox.parameters.run_setup.RunSetup`) on a worker;
+    return its arrays, or its error (never raises). A worker builds the system of a case's
+    physics once for consecutive cases with the same physics
+    (:func:`~exudyn_gearbox.simulation.system_for`): a sweep over solver keys builds it once.
 
     Returns ``{"time", "channels": {name: array}, "metadata", "wall_time_s", "worker",
     "parameter_hash"}``, or the same with ``"error"`` (one line) and no arrays. With
@@ -69,9 +72,9 @@ def run_case(params, channels, sample_rate, backend: str = "numpy", reduce=None)
     from exudyn_gearbox.sweep.spec import parameter_hash
 
     start = time.perf_counter()
-    out = {"worker": _worker_name(), "parameter_hash": parameter_hash(params)}
+    out = {"worker": _worker_name(), "parameter_hash": parameter_hash(setup)}
     try:
-        result = simulate(params, backend=backend,
+        result = simulate(setup, backend=backend,
                           outputs=OutputSpec(None if channels is None else tuple(channels), sample_rate))
         if reduce is not None:
             return out | {"reduced": reduce(result), "wall_time_s": time.perf_counter() - start}
@@ -99,8 +102,8 @@ def warm_cache(spec, case=None) -> float:
 
     case = case or spec.cases[0]
     start = time.perf_counter()
-    params = case.params
-    short = with_overrides(params, t_end=WARM_STEPS * params.solver.dt)
+    setup = case.setup
+    short = with_overrides(setup, t_end=WARM_STEPS * setup.solver.dt)
     try:
         simulate(short, backend=spec.backend, outputs=OutputSpec(spec.channels, None))
     except GearboxError:
@@ -338,7 +341,7 @@ def _run(client, spec, writer: DatasetWriter, todo: list, progress, in_flight: i
 
     def submit():
         case = queue.pop()
-        fut = client.submit(run_case, case.params, spec.channels, spec.sample_rate, spec.backend, pure=False)
+        fut = client.submit(run_case, case.setup, spec.channels, spec.sample_rate, spec.backend, pure=False)
         by_key[fut.key] = case
         return fut
 

@@ -74,20 +74,27 @@ PROGRESS_EVERY = 500
 class Case:
     """One run of a sweep: its index and the swept values (dotted path -> value).
 
-    ``params`` is built on demand from the shared ``base`` set (``with_overrides``, 1.5-5
+    ``setup`` is built on demand from the shared ``base`` run setup (``with_overrides``, 1.5-5
     ms), so that a spec holds only the swept values of its cases: a few hundred bytes per
-    case instead of about 15 kB (1.5 GB at :data:`MAX_CASES`)."""
+    case instead of about 15 kB (1.5 GB at :data:`MAX_CASES`). A case whose values are solver
+    settings only shares the base's physics object (so its runs share one system:
+    :func:`~exudyn_gearbox.simulation.system_for`)."""
 
     case_id: int
     values: dict
-    base: object = field(repr=False, compare=False)  # GearboxParameters: the base set with [set]
+    base: object = field(repr=False, compare=False)  # RunSetup: the base set with [set]
 
     @property
-    def params(self):
-        """The case's :class:`~exudyn_gearbox.parameters.GearboxParameters` (built anew each call)."""
+    def setup(self):
+        """The case's :class:`~exudyn_gearbox.parameters.run_setup.RunSetup` (built anew each call)."""
         from exudyn_gearbox.simulation import with_overrides
 
         return with_overrides(self.base, self.values)
+
+    @property
+    def params(self):
+        """The physics of the case (:attr:`setup`'s ``params``)."""
+        return self.setup.params
 
     def label(self) -> str:
         """``case 3 (operating.input_speed=40, ...)`` for messages."""
@@ -168,13 +175,13 @@ class SweepSpec:
                             "transient": self.transient, "features": list(self.features)}}
 
 
-def parameter_hash(params) -> str:
-    """SHA-256 (16 hex digits) of a parameter set's complete parameter document (every value,
+def parameter_hash(setup) -> str:
+    """SHA-256 (16 hex digits) of a run setup's complete parameter document (every value,
     model option, solver setting and the ``[outputs]`` table:
     :func:`~exudyn_gearbox.parameters.document.parameters_document`), as canonical JSON."""
     from exudyn_gearbox.parameters.document import parameters_document
 
-    text = json.dumps(parameters_document(params), sort_keys=True, default=json_default)
+    text = json.dumps(parameters_document(setup), sort_keys=True, default=json_default)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -423,7 +430,7 @@ def spec_from_dict(raw: dict, folder: Path | None = None, text: str = "", name: 
     """:func:`load_spec` on an already parsed TOML dict; relative base paths from ``folder``."""
     from exudyn_gearbox import __version__
     from exudyn_gearbox.backends import BACKENDS
-    from exudyn_gearbox.parameters import load_parameters, to_toml_dict
+    from exudyn_gearbox.parameters import load_run, to_toml_dict
     from exudyn_gearbox.simulation import with_overrides
 
     for key in raw:
@@ -447,22 +454,22 @@ def spec_from_dict(raw: dict, folder: Path | None = None, text: str = "", name: 
             raise ParameterError(f"{path!r} is both in [set] and in [axes]: give it in one")
     channels, rate, transient, features = _outputs(raw.get("outputs"))
     base = _base(raw, folder or Path.cwd())
-    base_params = with_overrides(load_parameters(base), fixed)
-    t_end = base_params.solver.t_end
+    base_run = with_overrides(load_run(base), fixed)
+    t_end = base_run.solver.t_end
     if transient is None:
         from exudyn_gearbox.signal import default_transient
 
         transient = default_transient(t_end)
     if transient >= t_end:
         raise ParameterError(f"outputs.transient = {transient!r} s: must be shorter than solver.t_end = {t_end!r} s")
-    _check_outputs(channels, rate, float(transient), features, base_params)  # once, before the cases
-    cases = _validated_cases(base_params, _combinations(axes, random_paths, combine), backend, progress)
+    _check_outputs(channels, rate, float(transient), features, base_run)  # once, before the cases
+    cases = _validated_cases(base_run, _combinations(axes, random_paths, combine), backend, progress)
     spec = SweepSpec(name=str(raw.get("name", name)), base=base, combine=combine, seed=seed, backend=backend,
                      fixed=dict(fixed), axes=axes, random_axes=random_paths, channels=channels,
                      sample_rate=rate, transient=float(transient), features=features, cases=cases,
                      text=text)
     digest = hashlib.sha256(json.dumps(
-        {"spec": spec.normalised(), "base": to_toml_dict(load_parameters(base)), "version": __version__},
+        {"spec": spec.normalised(), "base": to_toml_dict(load_run(base)), "version": __version__},
         sort_keys=True, default=json_default).encode()).hexdigest()
     return _replace_hash(spec, digest)
 
@@ -473,8 +480,8 @@ def _replace_hash(spec: SweepSpec, digest: str) -> SweepSpec:
     return dataclasses.replace(spec, spec_hash=digest)
 
 
-def _validated_cases(base_params, combinations: list[dict], backend: str, progress=None) -> tuple[Case, ...]:
-    """Every case's parameter set built and checked (:func:`_check_case`), in case order.
+def _validated_cases(base_run, combinations: list[dict], backend: str, progress=None) -> tuple[Case, ...]:
+    """Every case's run setup built and checked (:func:`_check_case`), in case order.
 
     1.5-5 ms per case (:data:`MAX_CASES`): 100,000 cases take minutes, so
     ``progress(done, total)`` is called every :data:`PROGRESS_EVERY` cases and at the end.
@@ -482,9 +489,9 @@ def _validated_cases(base_params, combinations: list[dict], backend: str, progre
     total = len(combinations)
     cases = []
     for i, values in enumerate(combinations):
-        case = Case(i, values, base_params)
+        case = Case(i, values, base_run)
         try:
-            _check_case(case.params, backend)
+            _check_case(case.setup, backend)
         except ParameterError as exc:
             raise ParameterError(f"{case.label()}: {exc}") from None
         cases.append(case)
@@ -493,17 +500,18 @@ def _validated_cases(base_params, combinations: list[dict], backend: str, progre
     return tuple(cases)
 
 
-def _check_case(params, backend: str) -> None:
-    """The checks of a case that need no mesh-stiffness table: the backend's solver method and
-    options (:func:`~exudyn_gearbox.simulation.check_backend`, in spec keys), gear-pair validity."""
+def _check_case(setup, backend: str) -> None:
+    """The checks of a case (a run setup) that need no mesh-stiffness table: the backend's
+    solver method and options (:func:`~exudyn_gearbox.simulation.check_backend`, in spec keys),
+    gear-pair validity."""
     from exudyn_gearbox.physics.validity import check_gear_pair
     from exudyn_gearbox.simulation import check_backend
 
     try:
-        check_backend(params, backend)
+        check_backend(setup.solver, backend)
     except ParameterError as exc:
         raise ParameterError(spec_advice(str(exc))) from None
-    check_gear_pair(params.gear)
+    check_gear_pair(setup.params.gear)
 
 
 def spec_advice(message: str) -> str:
@@ -552,15 +560,16 @@ def _is_number(text: str) -> bool:
     return True
 
 
-def _check_outputs(channels: tuple, rate: float | None, transient: float, features: tuple, base_params) -> None:
+def _check_outputs(channels: tuple, rate: float | None, transient: float, features: tuple, base_run) -> None:
     """Channels against the model's registry, the sample rate [Hz] against dt, features against
-    both (``transient`` [s] before them)."""
-    from exudyn_gearbox.model.system import build_system
+    both (``transient`` [s] before them), for the run setup ``base_run``."""
     from exudyn_gearbox.outputs import OutputSpec, resolve
+    from exudyn_gearbox.simulation import system_for
     from exudyn_gearbox.sweep.features import check_features
 
-    system = build_system(base_params)
-    dt, t_end = base_params.solver.dt, base_params.solver.t_end
-    resolve(OutputSpec(channels, rate), system, dt)
+    solver = base_run.solver
+    system = system_for(base_run.params, solver.t_end)  # kept: a case with the base's physics reuses it
+    dt, t_end = solver.dt, solver.t_end
+    resolve(OutputSpec(channels, rate), system, solver)
     n_after = int(math.floor((t_end - transient) * (rate or 1.0 / dt) * (1 + 1e-12))) + 1
-    check_features(features, channels, n_after, len(base_params.bearings))
+    check_features(features, channels, n_after, len(base_run.params.bearings))

@@ -13,7 +13,7 @@ import numpy as np
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
-def test_extended_topology_on_both_backends(default_params):
+def test_extended_topology_on_both_backends(default_params, default_solver):
     from exudyn_gearbox.backends import exudyn_backend, numpy_backend
     from exudyn_gearbox.model.system import build_system
 
@@ -22,7 +22,7 @@ def test_extended_topology_on_both_backends(default_params):
         import custom_component
 
         system = build_system(default_params, components=custom_component.topology)
-        settings = replace(default_params.solver, t_end=0.003)
+        settings = replace(default_solver, t_end=0.003)
         ref = numpy_backend.simulate(system, settings)
         fused = exudyn_backend.simulate(system, settings)
         separate = exudyn_backend.simulate(system, settings, connectors="separate")

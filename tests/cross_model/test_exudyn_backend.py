@@ -18,12 +18,12 @@ from exudyn_gearbox.errors import ParameterError, SimulationUnstable, StiffSyste
 import paper_dofs as dofs
 from exudyn_gearbox.model.equations import acceleration
 from exudyn_gearbox.model.linearization import static_equilibrium
-from exudyn_gearbox.parameters import load_parameters
+from exudyn_gearbox.parameters import load_run
 
 
 def _settings(**changes):
     """Solver settings of the default set with ``changes`` (the dataclass has no defaults)."""
-    return replace(load_parameters("default").solver, **changes)
+    return replace(load_run("default").solver, **changes)
 
 
 @pytest.fixture(scope="module")
@@ -237,9 +237,7 @@ def test_printed_set_runs_implicitly_and_stops_explicitly():
     # The printed damping (c = 1.8e5 N s/m, c_f = 5e5 N m s/rad) is far too stiff for RK4 at
     # 1e-5 s but not for the implicit generalized-alpha method.
     from exudyn_gearbox.model.system import build_system
-    from exudyn_gearbox.parameters import load_parameters
-
-    system = build_system(load_parameters("printed"))
+    system = build_system(load_run("printed").params)
     r = exudyn_backend.simulate(system, _settings(method="generalized-alpha", dt=1e-5,
                                                        t_end=0.005))
     assert np.all(np.isfinite(r["a_r1"])) and np.max(np.abs(r["y_pin"])) < 1e-3

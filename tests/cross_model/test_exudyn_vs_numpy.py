@@ -24,8 +24,8 @@ from exudyn_gearbox.model.system import build_system
 
 
 @pytest.fixture(scope="module")
-def comparison(default_params):
-    return run_comparison(default_params, t_end=0.2, dt=1e-5)
+def comparison(default_run):
+    return run_comparison(default_run, t_end=0.2, dt=1e-5)
 
 
 def test_comparison_has_the_documented_keys(comparison):
@@ -184,7 +184,7 @@ def test_time_response_agrees_with_each_feature_switched_on(default_params, feat
     *(FEATURES[f] for f in ("contact_loss", "runout", "pitch_deviations", "outer_spall",
                             "inner_spall", "ball_spall")),
 ])
-def test_comparison_passes_with_gear_errors_and_separation(default_params, settings, separates):
+def test_comparison_passes_with_gear_errors_and_separation(default_run, settings, separates):
     """Issues 12 and 13: with gear errors or a spall every check passes as for the default set
     (measured for the spalls, runout, pitch: time responses within 6e-14 of a_r1 and 4e-12 of
     theta_pin over 0.2 s, generalized-alpha within its error bound); with separating teeth the
@@ -192,9 +192,9 @@ def test_comparison_passes_with_gear_errors_and_separation(default_params, setti
     over 0.2 s with backlash + class 6, Exudyn-numpy 1.1e-4; contact loss 3.8e-6 and 4.6e-6),
     and the implicit check is skipped with its reason (generalized-alpha stops at the first
     hard impact)."""
-    from exudyn_gearbox.parameters import override_parameters
+    from exudyn_gearbox.parameters import override_run
 
-    out = run_comparison(override_parameters(default_params, settings), t_end=0.2, dt=1e-5)
+    out = run_comparison(override_run(default_run, settings), t_end=0.2, dt=1e-5)
     assert out["pass"] is True, out["checks"]
     if separates:
         assert out["time_response_tolerance"] > TOLERANCES["time_response_max_rel_diff"]

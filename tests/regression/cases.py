@@ -16,14 +16,14 @@ STRIDE = 10  # keep every 10th step (1e-4 s): plenty to detect a change, small f
 
 def run_case(name: str) -> dict[str, np.ndarray]:
     """The arrays of regression case ``name``."""
-    from exudyn_gearbox.parameters import load_parameters
+    from exudyn_gearbox.parameters import load_run
     from exudyn_gearbox.simulation import simulate, with_overrides
 
-    base = load_parameters("default")
+    base = load_run("default")
     if name == "mesh_stiffness_table":
         from exudyn_gearbox.model.system import build_system
 
-        table = build_system(base).mesh_table
+        table = build_system(base.params).mesh_table
         phase = np.linspace(0.0, 1.0, 400, endpoint=False)
         return {"phase": phase,
                 "nominal": table.stiffness(phase),

@@ -13,7 +13,7 @@ from exudyn_gearbox.backends import numpy_backend
 from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.model.equations import acceleration, acceleration_reference
 from exudyn_gearbox.model.system import build_system
-from exudyn_gearbox.parameters import load_parameters
+from exudyn_gearbox.parameters import load_parameters, load_run, override_parameters
 from exudyn_gearbox.parameters.core import BearingDefect
 from exudyn_gearbox.physics import bearing_defects as bd
 from exudyn_gearbox.simulation import with_overrides
@@ -82,6 +82,31 @@ def test_counter_based_generator_and_slipping_cage():
         got = bd.cage_angle_kernel(t, 0.3, w_c, seed, slip, var, starts, starts.size)
         assert got == pytest.approx(ref, rel=1e-13, abs=1e-12), t  # t = 5 s lies beyond the table
     assert bd.cage_angle_kernel(1.0, 0.3, w_c, seed, 0.0, var, starts, starts.size) == w_c * 1.0 + 0.3
+
+
+def test_slip_table_length_changes_no_number():
+    """The cage-slip table is sized by the run length a system is built for
+    (:func:`~exudyn_gearbox.model.defect_forces.slip_horizon`, no solver setting): its entries
+    for a seed do not depend on its length, and the kernel continues a short table beyond its
+    end with the numbers of a longer one, bit for bit, so the horizon sets a run's cost only."""
+    from exudyn_gearbox.model.defect_forces import SLIP_HORIZON_FLOOR_S, slip_horizon, slip_revolutions
+
+    w_c, slip, var, seed = 75.0, 0.015, 0.5, 9
+    short, long = bd.slip_table(seed, slip, var, w_c, 40), bd.slip_table(seed, slip, var, w_c, 400)
+    assert np.array_equal(short, long[:short.size])  # first entries equal, to the bit
+    for t in np.concatenate([np.linspace(3.0, 30.0, 271), long[38:60]]):  # short ends at about 3.4 s
+        assert (bd.cage_angle_kernel(t, 0.3, w_c, seed, slip, var, short, short.size)
+                == bd.cage_angle_kernel(t, 0.3, w_c, seed, slip, var, long, long.size)), t
+    assert slip_horizon(0.0) == slip_horizon(2.0) == SLIP_HORIZON_FLOOR_S == 10.0 and slip_horizon(8.0) == 16.0
+    assert slip_revolutions(w_c, 0.0) == math.ceil(w_c * 10.0 / (2 * math.pi)) + 16
+    # a system of a slipping cage built for 2 s runs and one for 20 s runs: only the table's length differs
+    params = with_bearing(BASE, cage_slip=0.015, cage_slip_variation=0.5)
+    terms = [build_system(params, duration=d).terms[0] for d in (2.0, 20.0)]  # bearing 1's term
+    assert all(t.kernel.endswith("defective_bearing_contact_term") for t in terms)
+    short, long = (t.layout.view(t.data, "starts") for t in terms)
+    assert short.size < long.size and np.array_equal(short, long[:short.size])
+    head = terms[0].layout.offset("n_starts")
+    assert np.array_equal(terms[0].data[:head], terms[1].data[:head])  # the rest of the term's data
 
 
 @pytest.mark.parametrize("defect, balls, message", [
@@ -163,12 +188,12 @@ def test_spall_changes_the_force_where_a_ball_is_over_it():
 def test_spall_of_size_zero_equals_healthy_bit_for_bit(method):
     # rk4-aligned: a zero-size spall's zone never changes (defect_zone_mask is 1), so the
     # steps are split as for the healthy model and the frozen zone gives the healthy forces
-    params = with_overrides(BASE, t_end=0.01, method=method)
-    healthy = numpy_backend.simulate(build_system(params), params.solver)
+    setup = with_overrides(load_run("default"), t_end=0.01, method=method)
+    healthy = numpy_backend.simulate(build_system(setup.params), setup.solver)
     for defect in (spall("outer", depth=0.0), spall("ball", width=0.0, ball=2)):
-        faulty_system = build_system(with_bearing(params, defect=defect))
+        faulty_system = build_system(with_bearing(setup.params, defect=defect))
         assert faulty_system.terms[0].kernel.endswith("defective_bearing_contact_term")
-        faulty = numpy_backend.simulate(faulty_system, params.solver)
+        faulty = numpy_backend.simulate(faulty_system, setup.solver)
         for name in healthy.channels:
             assert np.array_equal(healthy[name], faulty[name]), (defect.location, name)
 
@@ -177,8 +202,6 @@ def test_defect_table_from_toml_and_bad_values_through_the_cli(tmp_path):
     import subprocess
     import sys
 
-    from exudyn_gearbox.simulation import with_overrides as override
-
     good = tmp_path / "spall.toml"
     good.write_text('[bearings.3.defect]\nlocation = "inner"\nangle_deg = 30.0\nwidth = 1.5e-3\n'
                     'depth = 4e-6\nprofile = "ball_path"\n')
@@ -186,7 +209,7 @@ def test_defect_table_from_toml_and_bad_values_through_the_cli(tmp_path):
     d = params.bearings[2].defect
     assert (d.location, d.width, d.depth, d.profile) == ("inner", 1.5e-3, 4e-6, "ball_path")
     assert d.angle == pytest.approx(math.radians(30.0), rel=1e-15)
-    assert override(params, {"bearings.3.defect.depth": 2e-6}).bearings[2].defect.depth == 2e-6
+    assert override_parameters(params, {"bearings.3.defect.depth": 2e-6}).bearings[2].defect.depth == 2e-6
     bad = tmp_path / "deep.toml"
     bad.write_text('[bearings.1.defect]\nlocation = "outer"\nangle_deg = 0.0\nwidth = 1e-3\n'
                    'depth = 0.01\nprofile = "rectangular"\n')

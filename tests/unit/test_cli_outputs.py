@@ -41,8 +41,10 @@ def test_info_lists_the_channel_registry(run_cli):
     channels = {c["name"]: c["unit"] for c in json.loads(proc.stdout)["channels"]}
     # 28 displacements + 28 velocities + 4 resonator accelerations + 8 bearing forces + 7 mesh
     # outputs (delta_a, misalignment, mesh_stiffness, mesh_force, mesh_phase, mesh_deflection,
-    # mesh_contact)
-    assert channels["v_theta_pin"] == "rad/s" and channels["a_r4"] == "m/s^2" and len(channels) == 75
+    # mesh_contact) + 4 nominal shaft angles and speeds (angle_input, angle_output, speed_input,
+    # speed_output)
+    assert channels["v_theta_pin"] == "rad/s" and channels["a_r4"] == "m/s^2" and len(channels) == 79
+    assert channels["angle_input"] == "rad" and channels["speed_output"] == "Hz"
     assert channels["mesh_deflection"] == "m" and channels["mesh_contact"] == "-"
 
 

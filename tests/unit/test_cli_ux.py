@@ -261,15 +261,15 @@ def test_fixed_step_estimate_holds():
     wall time (issue 21: a factor of 2 for every method)."""
     from exudyn_gearbox.backends import numpy_backend
     from exudyn_gearbox.model.system import build_system
-    from exudyn_gearbox.parameters import load_parameters
+    from exudyn_gearbox.parameters import load_run
     from exudyn_gearbox.runtime import estimate_run
     from exudyn_gearbox.simulation import with_overrides
 
-    params = with_overrides(load_parameters("default"), t_end=0.3)
-    system = build_system(params)
-    estimate = estimate_run(system, params.solver, "numpy")
+    setup = with_overrides(load_run("default"), t_end=0.3)
+    system = build_system(setup.params)
+    estimate = estimate_run(system, setup.solver, "numpy")
     start = time.perf_counter()
-    numpy_backend.simulate(system, params.solver, check_stability=False)
+    numpy_backend.simulate(system, setup.solver, check_stability=False)
     wall = time.perf_counter() - start
     assert estimate is not None and estimate.source == "probe"
     assert 0.5 <= estimate.wall_s / wall <= 2.0, (estimate, wall)
@@ -282,14 +282,14 @@ def test_stiff_run_is_rated_after_its_start_up():
     within a factor of 2; and the notice names how it was measured."""
     from exudyn_gearbox.backends import numpy_backend
     from exudyn_gearbox.model.system import build_system
-    from exudyn_gearbox.parameters import load_parameters
+    from exudyn_gearbox.parameters import load_run
     from exudyn_gearbox.runtime import RunRate, estimate_run, long_run_notice
     from exudyn_gearbox.simulation import with_overrides
 
-    params = with_overrides(load_parameters("printed"), t_end=0.008)
-    system = build_system(params)
-    assert estimate_run(system, params.solver, "numpy") is None  # no probe of the start-up
-    rate = RunRate(params.solver.t_end, settle_s=2.0)
+    setup = with_overrides(load_run("printed"), t_end=0.008)
+    system = build_system(setup.params)
+    assert estimate_run(system, setup.solver, "numpy") is None  # no probe of the start-up
+    rate = RunRate(setup.solver.t_end, settle_s=2.0)
     first = []
 
     def watch(fraction):
@@ -300,7 +300,7 @@ def test_stiff_run_is_rated_after_its_start_up():
                 first.append(estimate)
 
     start = time.perf_counter()
-    numpy_backend.simulate(system, params.solver, progress=watch, check_stability=False)
+    numpy_backend.simulate(system, setup.solver, progress=watch, check_stability=False)
     wall = time.perf_counter() - start
     assert first, f"no estimate within a {wall:.1f} s run"
     assert 0.5 <= first[0].wall_s / wall <= 2.0, (first[0], wall)

@@ -35,7 +35,11 @@ def test_paper_topology_is_derived(default_system):
     assert units["v_theta_pin"] == "rad/s" and units["v_y_pin"] == "m/s"
     assert units["a_r1"] == "m/s^2" and units["mesh_phase"] == "-" and units["F_y3"] == "N"
     assert units["mesh_stiffness"] == "N/m" and units["misalignment"] == "rad"
-    assert len(default_system.channels) == 2 * 28 + 4 + 15  # 8 bearing forces, 7 mesh outputs
+    # 8 bearing forces, 7 mesh outputs, then the 4 nominal shaft angles and speeds (model/kinematics.py)
+    assert len(default_system.channels) == 2 * 28 + 4 + 15 + 4
+    assert [ch.name for ch in default_system.channels[-4:]] == ["angle_input", "angle_output", "speed_input",
+                                                                "speed_output"]
+    assert units["angle_input"] == "rad" and units["speed_output"] == "Hz"
 
 
 def test_assembly_refuses_dangling_references():
@@ -157,10 +161,10 @@ def test_output_sample_rate_must_divide_the_step_rate():
             store_every(bad, 1e-5)
 
 
-def test_outputs_chosen_by_the_user(default_system):
+def test_outputs_chosen_by_the_user(default_system, default_solver):
     from exudyn_gearbox.backends import numpy_backend
 
-    settings = replace(default_system.params.solver, t_end=0.002)
+    settings = replace(default_solver, t_end=0.002)
     full = numpy_backend.simulate(default_system, settings)
     kept = numpy_backend.simulate(default_system, settings,
                                   outputs=OutputSpec(("a_r1", "delta_a", "v_theta_pin"), 20000.0))
@@ -180,8 +184,8 @@ def test_second_process_compiles_nothing(tmp_path):
     ``compile_time_s`` then is the cache load plus numba's own start-up (about 0.5 s here),
     so the count of compilations, not a time, is what is checked."""
     code = ("import json, sys; from exudyn_gearbox.simulation import simulate, with_overrides;"
-            "from exudyn_gearbox.parameters import load_parameters;"
-            "r = simulate(with_overrides(load_parameters('default'), t_end=0.001));"
+            "from exudyn_gearbox.parameters import load_run;"
+            "r = simulate(with_overrides(load_run('default'), t_end=0.001));"
             "k = [m for n, m in sys.modules.items() if n.startswith('exudyn_gearbox_kernel_')][0];"
             "s = k.rk4_chunk.stats;"
             "print(json.dumps([sum(s.cache_hits.values()), sum(s.cache_misses.values())]))")

@@ -14,7 +14,7 @@ import pytest
 
 from exudyn_gearbox import derived_cache
 from exudyn_gearbox.model.system import build_system
-from exudyn_gearbox.parameters import load_parameters
+from exudyn_gearbox.parameters import load_parameters, load_run, override_parameters
 from exudyn_gearbox.physics.mesh_table import build_mesh_stiffness_table
 from exudyn_gearbox.backends import numpy_backend
 from exudyn_gearbox.simulation import with_overrides
@@ -36,7 +36,7 @@ def test_fingerprint_sees_every_input():
     base = derived_cache.fingerprint(g, 1e-4)
     assert derived_cache.fingerprint(g, 1e-4) == base
     assert derived_cache.fingerprint(g, math.nextafter(1e-4, 1.0)) != base  # one ulp
-    bumped = with_overrides(params, {"gear.face_width": math.nextafter(g.face_width, 1.0)}).gear
+    bumped = override_parameters(params, {"gear.face_width": math.nextafter(g.face_width, 1.0)}).gear
     assert derived_cache.fingerprint(bumped, 1e-4) != base
     assert derived_cache.fingerprint(np.zeros(3)) != derived_cache.fingerprint(np.zeros(3, dtype=np.float32))
     assert derived_cache.fingerprint((1, 2)) != derived_cache.fingerprint([1, 2])
@@ -96,15 +96,15 @@ def test_results_bit_identical_with_and_without_cache(cache_dir, monkeypatch):
     from exudyn_gearbox.model.linearization import static_equilibrium
     from exudyn_gearbox.model.stability import stability_check
 
-    params = with_overrides(load_parameters("default"), t_end=0.002)
+    setup = with_overrides(load_run("default"), t_end=0.002)
 
     def derive():
         build_mesh_stiffness_table.cache_clear()
-        system = build_system(params)
+        system = build_system(setup.params)
         return (system, system.mesh_table.kernel_data(), system.mesh_table.nominal_summary(),
                 system.hertz_constants, static_equilibrium(system)[1],
-                stability_check(system, params.solver.dt),
-                numpy_backend.simulate(system, params.solver).channels)
+                stability_check(system, setup.solver.dt),
+                numpy_backend.simulate(system, setup.solver).channels)
 
     monkeypatch.setenv("EXUDYN_GEARBOX_CACHE", "off")
     computed = derive()
@@ -123,6 +123,46 @@ def test_results_bit_identical_with_and_without_cache(cache_dir, monkeypatch):
         assert run[6].keys() == computed[6].keys()
         for name in computed[6]:
             assert np.array_equal(run[6][name], computed[6][name]), name
+
+
+@pytest.mark.parametrize("physics", [{}, {"bearings.2.cage_slip": 0.015, "bearings.2.cage_slip_variation": 0.5}],
+                         ids=["default", "cage_slip"])
+def test_solver_settings_enter_no_physics_cache_key(cache_dir, monkeypatch, physics):
+    """Run setups that differ in their solver settings and outputs only (end time, method, step,
+    tolerances, sample rate) derive their physics under the same cache keys (issue 23, item 4):
+    mesh table, Hertz constants, equilibrium, stability entry, and the system fingerprint.
+    The stability verdict's step check uses dt after its entry is read: no entry is keyed on it.
+    (A slipping cage's revolution table covers the runs a system is built for, 10 s or twice
+    the run: a run over 5 s builds a longer table, and with it another fingerprint.)"""
+    from exudyn_gearbox.model.linearization import static_equilibrium
+    from exudyn_gearbox.model.stability import RK4_STABILITY_LIMIT, stability_check
+
+    keys = []
+    real = derived_cache.cached
+
+    def recording(kind, key_parts, compute, *, code):
+        keys.append((kind, derived_cache.fingerprint(*key_parts)))
+        return real(kind, key_parts, compute, code=code)
+
+    monkeypatch.setattr(derived_cache, "cached", recording)
+    base = with_overrides(load_run("default"), physics)
+
+    def derive(setup):
+        keys.clear()
+        build_mesh_stiffness_table.cache_clear()
+        system = build_system(setup.params, duration=setup.solver.t_end)
+        static_equilibrium(system)
+        verdict = stability_check(system, setup.solver.dt)
+        return sorted(set(keys)), system.fingerprint, verdict  # a computed entry may derive another
+
+    first = derive(with_overrides(base, t_end=0.5))
+    assert {kind for kind, _ in first[0]} == {"mesh-table", "hertz", "equilibrium", "stability"}
+    for other in (with_overrides(base, {"solver.rtol": 1e-8, "outputs.sample_rate": 1e4}, method="radau"),
+                  with_overrides(base, dt=2e-5, t_end=4.0, method="rk4-aligned")):
+        again = derive(other)
+        assert again[:2] == first[:2]
+        assert again[2]["max_abs_eigenvalue"] == first[2]["max_abs_eigenvalue"]
+        assert again[2]["stable"] == (first[2]["max_abs_eigenvalue"] * other.solver.dt <= RK4_STABILITY_LIMIT)
 
 
 def _modules_after(args, tmp_path):

@@ -118,11 +118,14 @@ def _quasi_static_params(params, damping: bool):
                      torsional_damping_output=params.shafts.torsional_damping_output * factor)
     return replace(params, gear=gear, bearings=bearings, shafts=shafts,
                    operating=replace(params.operating, input_speed=1e-7),
-                   solver=replace(params.solver, t_end=0.01, dt=1e-6),
                    options=replace(params.options, coupling="none"))
 
 
-def test_energy_conserved_without_damping(default_params):
+QUASI_STATIC_RUN = {"t_end": 0.01, "dt": 1e-6}
+"""Length [s] and step [s] of the quasi-static runs (the default set's solver otherwise)."""
+
+
+def test_energy_conserved_without_damping(default_params, default_solver):
     """Undamped, autonomous: E = T + V - W is conserved up to the integrator's error.
 
     Smooth RK4 error would scale as h^5 over a fixed time, but the Hertz law F ~ eps^1.5 is
@@ -134,10 +137,10 @@ def test_energy_conserved_without_damping(default_params):
     from exudyn_gearbox.backends import numpy_backend
 
     params = _quasi_static_params(default_params, damping=False)
+    system = build_system(params)
     drifts = []
     for dt in (1e-6, 5e-7):
-        system = build_system(replace(params, solver=replace(params.solver, dt=dt)))
-        r = numpy_backend.simulate(system)
+        r = numpy_backend.simulate(system, replace(default_solver, **dict(QUASI_STATIC_RUN, dt=dt)))
         q = np.column_stack([r[n] for n in dofs.DOF_NAMES])
         v = np.column_stack([r[dofs.velocity_name(n)] for n in dofs.DOF_NAMES])
         e = _total_energy(system, q, v)
@@ -149,14 +152,14 @@ def test_energy_conserved_without_damping(default_params):
     assert drifts[1] < 1e-5 * swing, (drifts, swing)
 
 
-def test_energy_balance_with_damping(default_params):
+def test_energy_balance_with_damping(default_params, default_solver):
     """Damped, autonomous: E(0) - E(T) equals the dissipated energy, the time integral of
     v^T C v + c_t (d delta/dt)^2, to the trapezoidal rule's error (dt^2 relative, ~1e-6 here);
     bound 1e-3 of the dissipated energy."""
     from exudyn_gearbox.backends import numpy_backend
 
     system = build_system(_quasi_static_params(default_params, damping=True))
-    r = numpy_backend.simulate(system)
+    r = numpy_backend.simulate(system, replace(default_solver, **QUASI_STATIC_RUN))
     q = np.column_stack([r[n] for n in dofs.DOF_NAMES])
     v = np.column_stack([r[dofs.velocity_name(n)] for n in dofs.DOF_NAMES])
     e = _total_energy(system, q, v)

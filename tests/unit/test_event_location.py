@@ -15,7 +15,7 @@ from exudyn_gearbox.model.linear_structure import linear_arguments
 from exudyn_gearbox.model.forces import MESH_CLIP, MESH_FLANK_SHIFT, MESH_SWITCHES
 from exudyn_gearbox.model.kernel_templates import ZONE_BITS, ZONE_SHIFT
 from exudyn_gearbox.model.system import build_system
-from exudyn_gearbox.parameters import load_parameters
+from exudyn_gearbox.parameters import load_parameters, load_run, override_parameters
 from exudyn_gearbox.physics.bearing_defects import contact_radius
 from exudyn_gearbox.physics.mesh_table import MASK_FLAG_FIRST_QUARTER
 from exudyn_gearbox.simulation import with_overrides
@@ -68,7 +68,7 @@ def test_switch_code_changes_where_the_deflection_crosses_zero_and_minus_the_gap
     zeros = np.zeros(healthy.n_dof)
     assert healthy.kernel.switch_state_at(T, zeros, zeros, healthy.force_data, healthy.force_index, 0) == 0
     changes = {"gear.contact_loss": True} if backlash is None else {"gear.backlash": backlash}
-    system = build_system(with_overrides(BASE, changes))
+    system = build_system(override_parameters(BASE, changes))
     k = system.kernel
     data, idx = system.force_data, system.force_index
     gap = 0.0 if backlash is None else backlash
@@ -92,7 +92,7 @@ def test_frozen_flank_state_continues_the_force_law_across_the_crossing():
     sub-step that ends at the closing), the same state gives the linear law k_t delta < 0, and
     with the clip frozen the force is 0 whatever the state. e_m = 0 and the state at rest, so
     that d(delta)/dt = 0 and the law is k_t delta to round-off (1e-12 relative)."""
-    system = build_system(with_overrides(BASE, {"gear.contact_loss": True, "gear.te_amplitude": 0.0}))
+    system = build_system(override_parameters(BASE, {"gear.contact_loss": True, "gear.te_amplitude": 0.0}))
     k = system.kernel
     data, idx = system.force_data, system.force_index
     q, v = _state_with_deflection(system, T, -1e-9)
@@ -117,8 +117,8 @@ def test_spall_edges_are_located_at_their_analytic_times():
     time to the bisection's resolution (1e-15 relative, 60 halvings of a 2e-7 s bracket)."""
     from exudyn_gearbox.report.fault_signatures import fault_parameters
 
-    params = fault_parameters(BASE, "outer", angle=1.0, t_end=0.1)  # no cage slip in the default set
-    system = build_system(params)
+    setup = fault_parameters(load_run("default"), "outer", angle=1.0, t_end=0.1)  # no cage slip in the default set
+    system = build_system(setup.params)
     k = system.kernel
     data, idx = system.force_data, system.force_index
     info = system.assembly.component("bearing_1").info
@@ -140,11 +140,12 @@ def test_spall_edges_are_located_at_their_analytic_times():
         assert t_found == pytest.approx(t_edge, rel=1e-12, abs=0.0)
 
 
-def _end_errors(params, method, dts, ref_dt):
-    ref = numpy_backend.simulate(build_system(with_overrides(params, dt=ref_dt, method="rk4-aligned")))
+def _end_errors(setup, method, dts, ref_dt):
+    system = build_system(setup.params)
+    ref = numpy_backend.simulate(system, with_overrides(setup, dt=ref_dt, method="rk4-aligned").solver)
     out = []
     for dt in dts:
-        r = numpy_backend.simulate(build_system(with_overrides(params, dt=dt, method=method)))
+        r = numpy_backend.simulate(system, with_overrides(setup, dt=dt, method=method).solver)
         out.append(abs(r["y_pin"][-1] - ref["y_pin"][-1]))
     return np.array(out), ref
 
@@ -158,12 +159,12 @@ def test_aligned_rk4_is_fourth_order_across_tooth_impacts():
     smaller steps this short run's errors reach 3e-14 m, where other error sources show), and
     at the finest step it is 10 times smaller than plain rk4's (which straddles the impacts;
     measured 800 times)."""
-    params = with_overrides(event_order.case_parameters("contact_loss_linear_bearings"), t_end=0.01)
+    setup = with_overrides(event_order.case_parameters("contact_loss_linear_bearings"), t_end=0.01)
     dts = [2e-5, 1e-5, 5e-6]
-    e_aligned, ref = _end_errors(params, "rk4-aligned", dts, dts[-1] / 8)
+    e_aligned, ref = _end_errors(setup, "rk4-aligned", dts, dts[-1] / 8)
     apart = ref["mesh_contact"] == 0.0
     assert np.count_nonzero(apart[1:] != apart[:-1]) >= 2  # the teeth open and close again
-    e_plain, _ = _end_errors(params, "rk4", dts[-1:], dts[-1] / 8)
+    e_plain, _ = _end_errors(setup, "rk4", dts[-1:], dts[-1] / 8)
     orders = np.log2(e_aligned[:-1] / e_aligned[1:])
     assert orders.mean() > 3.3, (e_aligned, orders)
     assert e_aligned[-1] < 0.1 * e_plain[-1], (e_aligned, e_plain)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from exudyn_gearbox.report.fault_signatures import EXPECTED, line_frequency, run_fault_cases
-from exudyn_gearbox.parameters import load_parameters
+from exudyn_gearbox.parameters import load_run
 
 
 def test_line_grammar():
@@ -22,7 +22,7 @@ def test_line_grammar():
 @pytest.fixture(scope="module")
 def fault_runs():
     # 0.7 s (0.5 s analysed): 2 Hz resolution, the FTF sidebands 11 Hz from 2 BSF resolved
-    return run_fault_cases(load_parameters("default"), t_end=0.7)
+    return run_fault_cases(load_run("default"), t_end=0.7)
 
 
 @pytest.mark.parametrize("location", tuple(EXPECTED))
@@ -59,7 +59,7 @@ def test_crack_signature_found():
     at f_m +- 2 f_r1 above a tenth of the cracked run's)."""
     from exudyn_gearbox.report.fault_signatures import CRACK_EXPECTED, run_crack_case
 
-    ev = run_crack_case(load_parameters("default"), t_end=1.0)
+    ev = run_crack_case(load_run("default"), t_end=1.0)
     assert [ln["name"] for ln in ev["lines"]] == [n.replace("f_r", "f_r1") for n in CRACK_EXPECTED["lines"]]
     for line in ev["lines"] + ev["stiffness_lines"]:
         assert line["detected"], line

@@ -112,5 +112,5 @@ def test_small_contact_ratio_is_reported_not_raised():
 def test_gearbox_parameters_accept_the_paper_pair():
     d = load_parameters("default")
     params = GearboxParameters(gear=d.gear, bearings=(d.bearings[0],) * 4, shafts=d.shafts,
-                               operating=d.operating, solver=d.solver, options=d.options)
+                               operating=d.operating, options=d.options)
     assert GearPairGeometry.from_params(params.gear).contact_ratio() >= 1.0

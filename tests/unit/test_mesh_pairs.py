@@ -170,9 +170,10 @@ def test_runout_makes_mesh_sidebands_at_the_pinion_speed(default_params):
     the lines f_m +- f_r1 (660, 720 Hz at 30 Hz) rise far above those of the error-free run
     (where they are leakage and numerical content only). 0.4 s: 2.5 Hz bins, f_r1 = 12 bins."""
     def lines(settings):
+        from exudyn_gearbox.parameters import load_run
         from exudyn_gearbox.simulation import simulate, with_overrides
 
-        p = with_overrides(override_parameters(default_params, settings), t_end=0.4)
+        p = with_overrides(load_run("default"), settings, t_end=0.4)
         spec = simulate(p).spectrum("mesh_force", t_start=0.1)
         return [spec.amplitude[np.argmin(np.abs(spec.frequency - f))] for f in (660.0, 720.0)]
 

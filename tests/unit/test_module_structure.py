@@ -104,7 +104,9 @@ def _imports(path: Path):
                                   ("physics.mesh_stiffness", "physics.tooth_crack"),
                                   ("model.stability", "model.linearization"),
                                   ("parameters.core", "parameters.loading"),
-                                  ("parameters.core", "parameters.document")])
+                                  ("parameters.core", "parameters.document"),
+                                  ("parameters.loading", "parameters.document"),
+                                  ("parameters.loading", "parameters.overrides")])
 def test_no_function_level_import_between_modules_that_import_each_other(a, b):
     def graph(name):
         top, lazy = _imports(PACKAGE.joinpath(*name.split(".")).with_suffix(".py"))

@@ -9,19 +9,20 @@ import pytest
 from exudyn_gearbox.backends import numpy_backend
 from exudyn_gearbox.errors import GearboxError, SimulationUnstable, StiffSystemError
 from exudyn_gearbox.model.system import build_system
-from exudyn_gearbox.parameters import load_parameters
+from exudyn_gearbox.parameters import load_run
 from exudyn_gearbox.results import SimulationResult
 from exudyn_gearbox.simulation import with_overrides
 
 
-def _run(params, **kw):
-    return numpy_backend.simulate(build_system(params), **kw)
+def _run(setup, **kw):
+    """A run of the run setup ``setup`` on the numpy backend (its physics built, its solver settings)."""
+    return numpy_backend.simulate(build_system(setup.params), setup.solver, **kw)
 
 
-def test_compiled_loop_equals_plain_numpy_rk4(default_params):
+def test_compiled_loop_equals_plain_numpy_rk4(default_run):
     """Same RK4, same step, two codings of the right-hand side: round-off agreement (1e-9 of
     the signal's range; the observed difference is at most 2e-14)."""
-    p = with_overrides(default_params, t_end=3e-4, dt=1e-5)
+    p = with_overrides(default_run, t_end=3e-4, dt=1e-5)
     fast = _run(p)
     slow = _run(p, engine="python")
     for name in ("a_r1", "y_pin", "theta_pin", "x_s3", "mesh_force"):
@@ -29,9 +30,10 @@ def test_compiled_loop_equals_plain_numpy_rk4(default_params):
         assert np.max(np.abs(fast[name] - slow[name])) <= 1e-9 * scale, name
 
 
-def test_zero_feedback_gain_equals_decoupled(default_params):
-    p_none = with_overrides(default_params, t_end=0.01, coupling="none")
-    p_zero = replace(p_none, options=replace(p_none.options, coupling="full", feedback_gain=0.0))
+def test_zero_feedback_gain_equals_decoupled(default_run):
+    p_none = with_overrides(default_run, t_end=0.01, coupling="none")
+    p_zero = replace(p_none, params=replace(p_none.params, options=replace(p_none.params.options, coupling="full",
+                                                                           feedback_gain=0.0)))
     a, b = _run(p_none), _run(p_zero)
     assert np.array_equal(a["a_r1"], b["a_r1"])
     assert np.array_equal(a["mesh_stiffness"], b["mesh_stiffness"])
@@ -39,16 +41,16 @@ def test_zero_feedback_gain_equals_decoupled(default_params):
     assert np.max(np.abs(a["delta_a"])) > 0
 
 
-def test_coupling_changes_the_response(default_params):
-    full = _run(with_overrides(default_params, t_end=0.02))
-    none = _run(with_overrides(default_params, t_end=0.02, coupling="none"))
+def test_coupling_changes_the_response(default_run):
+    full = _run(with_overrides(default_run, t_end=0.02))
+    none = _run(with_overrides(default_run, t_end=0.02, coupling="none"))
     assert not np.array_equal(full["mesh_stiffness"], none["mesh_stiffness"])
 
 
-def _convergence_errors(params, method, dts, ref):
+def _convergence_errors(setup, method, dts, ref):
     errors = []
     for dt in dts:
-        r = _run(with_overrides(params, dt=dt, method=method),
+        r = _run(with_overrides(setup, dt=dt, method=method),
                  store_every=int(round(dts[-1] / dt)) if False else 1)
         # compare at the coarsest grid's times
         stride = int(round(dts[0] / dt))
@@ -60,12 +62,12 @@ def _convergence_errors(params, method, dts, ref):
     return np.array(errors)
 
 
-def test_rk4_convergence_order_plain_and_mesh_aligned(default_params):
+def test_rk4_convergence_order_plain_and_mesh_aligned(default_run):
     """Decoupled model over 10 ms (14 mesh-stiffness jumps). Against a mesh-aligned reference
     at dt/16: mesh-aligned RK4 converges at close to fourth order, plain RK4 straddling the
     jumps at about first order. Bounds: aligned order > 3, plain order < 2 (measured values
     are printed by the validation report)."""
-    base = with_overrides(default_params, t_end=0.01, coupling="none")
+    base = with_overrides(default_run, t_end=0.01, coupling="none")
     dts = [8e-6, 4e-6, 2e-6]
     ref_dt = 2.5e-7
     r = _run(with_overrides(base, dt=ref_dt, method="rk4-aligned"))
@@ -79,23 +81,23 @@ def test_rk4_convergence_order_plain_and_mesh_aligned(default_params):
     assert e_aligned[-1] < e_plain[-1]
 
 
-def test_instability_stops_with_message(default_params):
-    p = with_overrides(default_params, t_end=0.05, dt=1e-4)
+def test_instability_stops_with_message(default_run):
+    p = with_overrides(default_run, t_end=0.05, dt=1e-4)
     with pytest.raises(SimulationUnstable) as info:
         _run(p, check_stability=False)
     msg = str(info.value)
     assert "unstable" in msg and "at t =" in msg and "--dt" in msg
 
 
-def test_stiff_step_refused_before_running(default_params):
-    p = with_overrides(default_params, t_end=0.05, dt=1e-4)
+def test_stiff_step_refused_before_running(default_run):
+    p = with_overrides(default_run, t_end=0.05, dt=1e-4)
     with pytest.raises(StiffSystemError, match="too stiff for RK4"):
         _run(p)
 
 
 @pytest.mark.slow  # over 4 s: run with -m slow (keeps the default run near 2 min)
 def test_printed_set_refuses_rk4_and_runs_with_radau():
-    printed = load_parameters("printed")
+    printed = load_run("printed")
     with pytest.raises(StiffSystemError) as info:
         _run(with_overrides(printed, method="rk4", t_end=0.01))
     assert "radau" in str(info.value) and "1.8e+05" in str(info.value)
@@ -111,8 +113,8 @@ def test_default_set_is_rk4_stable_at_paper_step(default_system):
     assert check["stable"] and check["max_stable_dt"] > 1e-5
 
 
-def test_result_channels_and_metadata(default_params):
-    r = _run(with_overrides(default_params, t_end=0.002))
+def test_result_channels_and_metadata(default_run):
+    r = _run(with_overrides(default_run, t_end=0.002))
     for name in ("x_s1", "y_r4", "theta_f2", "v_y_pin", "a_r1", "delta_a", "misalignment",
                  "mesh_stiffness", "mesh_force", "F_x1", "F_y4"):
         assert len(r[name]) == len(r.time) == 201
@@ -123,8 +125,8 @@ def test_result_channels_and_metadata(default_params):
         r["nope"]
 
 
-def test_save_load_atomic_and_no_overwrite(default_params, tmp_path):
-    r = _run(with_overrides(default_params, t_end=0.001))
+def test_save_load_atomic_and_no_overwrite(default_run, tmp_path):
+    r = _run(with_overrides(default_run, t_end=0.001))
     f = tmp_path / "run.npz"
     r.save(f)
     with np.load(f) as data:  # plain numpy

@@ -18,8 +18,9 @@ import numpy as np
 import pytest
 
 from exudyn_gearbox.errors import ParameterError
-from exudyn_gearbox.parameters import load_parameters, parameters_from_dict
-from exudyn_gearbox.parameters.document import exact_degrees, parameters_document, parameters_from_document
+from exudyn_gearbox.parameters import load_parameters, load_run, parameters_from_dict, run_from_dict
+from exudyn_gearbox.parameters.document import exact_degrees, parameters_document, physics_document
+from exudyn_gearbox.parameters.loading import run_from_document
 from exudyn_gearbox.results import SimulationResult, source_commit
 from exudyn_gearbox.simulation import with_overrides
 
@@ -49,27 +50,33 @@ VARIANTS = [("default", {}), ("printed", {}), ("flexible", {}), ("default", SPAL
 
 
 def _variant(name: str, overrides: dict):
-    return with_overrides(load_parameters(name), overrides)
+    return with_overrides(load_run(name), overrides)
 
 
 @pytest.mark.parametrize("name, overrides", VARIANTS,
                          ids=[f"{n}-{i}" for i, (n, _) in enumerate(VARIANTS)])
 def test_document_is_the_exact_inverse_of_the_loader(name, overrides):
-    params = _variant(name, overrides)
-    doc = json.loads(json.dumps(parameters_document(params)))  # what a result file stores
-    back = parameters_from_document(doc, "doc")
-    assert back == params  # every field of every table (dataclass equality), model options, outputs
-    for section in ("gear", "shafts", "operating", "solver", "options", "outputs", "bearings"):
-        assert getattr(back, section) == getattr(params, section), section
-    assert (back.name, back.base, back.paper_case) == (params.name, params.base, params.paper_case)
+    setup = _variant(name, overrides)
+    doc = json.loads(json.dumps(parameters_document(setup)))  # what a result file stores
+    back = run_from_document(doc, "doc")
+    assert back == setup  # every field of every table (dataclass equality), model options, outputs
+    assert back.solver == setup.solver and back.outputs == setup.outputs
+    params = setup.params
+    for section in ("gear", "shafts", "operating", "options", "bearings"):
+        assert getattr(back.params, section) == getattr(params, section), section
+    assert (back.params.name, back.params.base, back.params.paper_case) == (params.name, params.base, params.paper_case)
     assert parameters_document(back) == doc  # and the document of that is the same document
+    physics = json.loads(json.dumps(physics_document(params)))  # the physics alone, and back
+    assert parameters_from_dict(physics, "doc", base=params.base) == params
+    expected = {k: v for k, v in doc.items() if k != "outputs"}
+    assert physics == {**expected, "solver": {k: doc["solver"][k] for k in ("coupling", "feedback_gain")}}
 
 
 def test_document_is_a_parameter_file():
     """TOML keys as the loader takes them: degrees under _deg keys, bearing tables by label,
     shaft segments as tables, every model option in its table, the solver settings."""
-    params = with_overrides(load_parameters("flexible"), {"gear.contact_loss": True, **SPALLS})
-    doc = parameters_document(params)
+    setup = with_overrides(load_run("flexible"), {"gear.contact_loss": True, **SPALLS})
+    doc = parameters_document(setup)
     assert doc["gear"]["pressure_angle_deg"] == 20.0 and "pressure_angle" not in doc["gear"]
     assert doc["bearings"]["2"]["cage_phase_deg"] == load_parameters("flexible").toml["bearings"]["2"]["cage_phase_deg"]
     assert doc["bearings"]["1"]["defect"]["angle_deg"] == 90.0
@@ -94,23 +101,29 @@ def test_exact_degrees_converts_back_and_is_short():
 
 
 def test_overrides_are_recorded_and_drop_paper_case():
-    params = with_overrides(load_parameters("default"), {"gear.contact_loss": True}, speed_hz=40)
-    again = with_overrides(params, {"bearings.1.radial_clearance": 2e-5})
-    assert again.overrides == {"gear.contact_loss": True, "operating.input_speed": 40.0,
+    setup = with_overrides(load_run("default"), {"gear.contact_loss": True}, speed_hz=40, t_end=0.5)
+    again = with_overrides(setup, {"bearings.1.radial_clearance": 2e-5})
+    assert again.overrides == {"gear.contact_loss": True, "operating.input_speed": 40.0, "solver.t_end": 0.5,
                                "bearings.1.radial_clearance": 2e-5}
-    assert load_parameters("default").paper_case and not params.paper_case
+    assert again.params.overrides == {"gear.contact_loss": True, "operating.input_speed": 40.0,
+                                      "bearings.1.radial_clearance": 2e-5}  # the physics' own
+    assert load_parameters("default").paper_case and not setup.params.paper_case
+    # an override of the solver settings only keeps the physics, not the paper_case flag (the document's)
+    solver_only = with_overrides(load_run("default"), t_end=0.5)
+    assert solver_only.params == load_parameters("default") and not solver_only.params.paper_case
+    assert parameters_document(solver_only)["paper_case"] is False
 
 
 def test_outputs_table_in_a_parameter_file(tmp_path):
     path = tmp_path / "kept.toml"
     path.write_text('[outputs]\nchannels = ["a_r1"]\nsample_rate = 20000.0\n')
-    params = load_parameters(path)
-    assert params.outputs.channels == ("a_r1",) and params.outputs.sample_rate == 2e4
+    setup = load_run(path)
+    assert setup.outputs.channels == ("a_r1",) and setup.outputs.sample_rate == 2e4
     for text, message in [('channels = "a_r1"', "outputs.channels"), ("sample_rate = -1.0", "outputs.sample_rate"),
                           ("channel = []", "did you mean 'channels'")]:
         path.write_text(f"[outputs]\n{text}\n")
         with pytest.raises(ParameterError, match=message):
-            load_parameters(path)
+            load_parameters(path)  # the whole file is checked, its [outputs] table too
 
 
 # --- result files ---------------------------------------------------------------------------
@@ -198,7 +211,7 @@ def _metadata_file(path, text):
     (lambda p: _metadata_file(p, '{"parameters": {"name": "x", "bearings": []}}'), "records no complete parameter set"),
     (lambda p: _metadata_file(p, '{"parameters_format": 1, "parameters": [1]}'), "must be a table"),
     (lambda p: _metadata_file(p, json.dumps({"parameters_format": 1, "parameters": dict(
-        parameters_document(load_parameters("default")), base="mine")})), "base = 'mine'"),
+        parameters_document(load_run("default")), base="mine")})), "base = 'mine'"),
 ])
 def test_a_file_that_is_no_result_file_is_one_error_line(make, message, run_cli, tmp_path):
     bad = make(tmp_path / "bad.npz")
@@ -232,9 +245,9 @@ def test_parameter_hash_covers_model_options():
     from exudyn_gearbox.sweep.spec import parameter_hash
 
     spec = _spec('"gear.contact_loss" = [true, false, true]')
-    hashes = [parameter_hash(case.params) for case in spec.cases]
+    hashes = [parameter_hash(case.setup) for case in spec.cases]
     assert hashes[0] == hashes[2] != hashes[1]
-    default = load_parameters("default")
+    default = load_run("default")
     slower = replace(default, outputs=replace(default.outputs, sample_rate=1e4))
     assert parameter_hash(slower) != parameter_hash(default)
 
@@ -252,5 +265,5 @@ def test_manifest_records_each_case_s_parameters(tmp_path):
     assert [c["set"] for c in manifest["cases"]] == [c.values for c in spec.cases]
     opened = SweepResult.open(tmp_path / "sweep")
     for case in spec.cases:
-        assert opened.parameters(case.case_id) == case.params
-    assert parameters_from_dict(manifest["parameters"], "m") == spec.cases[0].base
+        assert opened.parameters(case.case_id) == case.setup
+    assert run_from_dict(manifest["parameters"], "m") == spec.cases[0].base

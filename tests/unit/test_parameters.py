@@ -14,11 +14,14 @@ from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.parameters import (
     SHIPPED_SETS,
     BearingParams,
+    GearboxParameters,
     GearParams,
     OperatingPoint,
+    RunSetup,
     ShaftParams,
     SolverSettings,
     load_parameters,
+    load_run,
     overridden_paths,
 )
 from exudyn_gearbox.parameters.core import nominal_contact_ratio
@@ -44,7 +47,21 @@ def test_printed_set_keeps_printed_values():
     assert all(b.damping_inner_x == 1.8e5 and b.damping_resonator == 1.8e5 for b in p.bearings)
     assert p.shafts.torsional_damping_input == 5e5
     assert p.options.resonator_directions[3] == "x"
-    assert p.solver.method == "radau"
+    assert load_run("printed").solver.method == "radau"
+
+
+def test_the_physics_hold_no_run_settings():
+    """GearboxParameters is the physics: the [solver] settings and the [outputs] table of a file
+    are the other parts of its RunSetup (issue 23, item 4)."""
+    names = {f.name for f in fields(GearboxParameters)}
+    assert not names & {"solver", "outputs"}
+    setup = load_run("default")
+    assert isinstance(setup.params, GearboxParameters) and isinstance(setup.solver, SolverSettings)
+    assert (setup.solver.method, setup.solver.dt, setup.solver.t_end) == ("rk4", 1e-5, 2.0)
+    assert setup.outputs.channels is None and setup.name == "default" and setup.overrides == {}
+    assert load_parameters("default") == setup.params
+    with pytest.raises(TypeError, match="RunSetup.solver must be a SolverSettings"):
+        RunSetup(setup.params, setup.params)
 
 
 def test_user_file_overrides_only_some_values(tmp_path):
@@ -239,7 +256,7 @@ def test_paper_case_flag(tmp_path):
     assert not load_parameters(user).paper_case
     user.write_text("paper_case = true\n", encoding="utf-8")
     assert load_parameters(user).paper_case
-    assert not with_overrides(load_parameters("default"), speed_hz=40.0).paper_case
+    assert not with_overrides(load_run("default"), speed_hz=40.0).params.paper_case
     user.write_text('paper_case = "yes"\n', encoding="utf-8")
     with pytest.raises(ParameterError, match="paper_case"):
         load_parameters(user)

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from exudyn_gearbox.errors import GearboxError, ParameterError, StiffSystemError
+from exudyn_gearbox.parameters import load_run, override_parameters
 from exudyn_gearbox.simulation import with_overrides
 
 CRACK = {"gear.crack.member": "pinion", "gear.crack.tooth": 0}
@@ -22,7 +23,7 @@ BR = {"gear.backlash": 1.33e-4, "gear.errors.runout_pinion": 3e-4}
 def _build(params, overrides):
     from exudyn_gearbox.model.system import build_system
 
-    return build_system(with_overrides(params, overrides))
+    return build_system(override_parameters(params, overrides))
 
 
 # --- angles: the key and the unit the user typed -------------------------------------------
@@ -35,13 +36,13 @@ def _build(params, overrides):
 ])
 def test_angle_errors_name_the_deg_key_in_degrees(default_params, path, value, needle):
     with pytest.raises(ParameterError) as err:
-        with_overrides(default_params, {path: value})
+        override_parameters(default_params, {path: value})
     assert needle in str(err.value)
     assert " rad" not in str(err.value)
 
 
 def test_a_phase_of_whole_turns_is_accepted(default_params):
-    p = with_overrides(default_params, {"gear.te_phase_deg": -360.0, "bearings.1.cage_phase_deg": 360.0})
+    p = override_parameters(default_params, {"gear.te_phase_deg": -360.0, "bearings.1.cage_phase_deg": 360.0})
     assert p.gear.te_phase == pytest.approx(-2 * math.pi)
 
 
@@ -58,10 +59,10 @@ def test_backlash_is_bounded_by_a_tenth_of_the_base_pitch(default_params):
     g = default_params.gear
     limit = 0.1 * math.pi * g.module * math.cos(g.pressure_angle)  # 0.738 mm for m = 2.5 mm
     with pytest.raises(ParameterError, match=r"gear.backlash = 1.0 m: must be <= 0.000738"):
-        with_overrides(default_params, {"gear.backlash": 1.0})
-    with_overrides(default_params, {"gear.backlash": 0.99 * limit})
+        override_parameters(default_params, {"gear.backlash": 1.0})
+    override_parameters(default_params, {"gear.backlash": 0.99 * limit})
     with pytest.raises(ParameterError):
-        with_overrides(default_params, {"gear.backlash": 1.01 * limit})
+        override_parameters(default_params, {"gear.backlash": 1.01 * limit})
 
 
 def test_a_crack_through_the_rim_is_refused(default_params):
@@ -174,7 +175,7 @@ def test_a_thin_tube_is_refused_with_the_largest_bore():
     from exudyn_gearbox.parameters import load_parameters
 
     with pytest.raises(ParameterError, match=r"segments.0.inner_diameter = 0.0199 m: .* 400; .* <= 0.0193333 m"):
-        with_overrides(load_parameters("flexible"), {"shafts.input.segments.0.inner_diameter": 0.0199})
+        override_parameters(load_parameters("flexible"), {"shafts.input.segments.0.inner_diameter": 0.0199})
 
 
 # --- sizes ------------------------------------------------------------------------------------
@@ -212,12 +213,12 @@ def test_mesh_samples_are_bounded(default_system):
 
 
 # --- what simulate writes and says --------------------------------------------------------
-def test_t_end_must_be_a_whole_number_of_steps(default_params):
+def test_t_end_must_be_a_whole_number_of_steps(default_run):
     with pytest.raises(ParameterError, match=r"solver.t_end = 0.01 s .*1428.57142857 steps.* "
                                              r"0.009996 or 0.010003 s"):
-        with_overrides(default_params, t_end=0.01, dt=7e-6)
-    assert with_overrides(default_params, t_end=0.007, dt=7e-6).solver.t_end == 0.007
-    with_overrides(default_params, t_end=0.05, dt=1.25e-6)  # 39999.99999... in floating point
+        with_overrides(default_run, t_end=0.01, dt=7e-6)
+    assert with_overrides(default_run, t_end=0.007, dt=7e-6).solver.t_end == 0.007
+    with_overrides(default_run, t_end=0.05, dt=1.25e-6)  # 39999.99999... in floating point
 
 
 def test_a_sample_rate_that_keeps_almost_nothing_is_refused(run_cli, tmp_path):
@@ -241,12 +242,11 @@ def test_simulate_refuses_store_every_that_its_summary_would_use(run_cli):
 # --- advice that fits the command -----------------------------------------------------------
 def test_compare_advises_what_compare_has():
     from exudyn_gearbox.compare import run_comparison
-    from exudyn_gearbox.parameters import load_parameters
 
-    printed = load_parameters("printed")  # solver.method = "radau"
-    for params, ignored in ((printed, True), (with_overrides(printed, method="rk4"), False)):
+    printed = load_run("printed")  # solver.method = "radau"
+    for setup, ignored in ((printed, True), (with_overrides(printed, method="rk4"), False)):
         with pytest.raises(StiffSystemError) as err:
-            run_comparison(params, t_end=0.01, dt=1e-5)
+            run_comparison(setup, t_end=0.01, dt=1e-5)
         text = str(err.value)
         assert "compare runs the same RK4 on both backends" in text and "--dt below" in text
         assert "--method" not in text

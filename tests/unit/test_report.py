@@ -68,15 +68,17 @@ def test_run_cases_protocol(tmp_path):
     """A paper case on a set that is not the paper's case is "not run" with the reason; a
     failed task or a raising case is "not available" with the error; the others are built
     from their own outputs, with their times."""
-    from exudyn_gearbox.parameters import load_parameters
+    from exudyn_gearbox.parameters import load_run
     from exudyn_gearbox.report.context import ReportContext, ReportSettings, is_paper_case, set_label
     from exudyn_gearbox.report.runner import run_cases
     from exudyn_gearbox.simulation import with_overrides
 
-    params = with_overrides(load_parameters("default"), {"gear.teeth_pinion": 25})
-    assert not is_paper_case(params) and is_paper_case(load_parameters("default"))
-    assert set_label(params) == "default (over default: gear.teeth_pinion)"
-    ctx = ReportContext(params, ReportSettings.quick_settings(), tmp_path, False, set_label(params))
+    setup = with_overrides(load_run("default"), {"gear.teeth_pinion": 25})
+    assert not is_paper_case(setup) and is_paper_case(load_run("default"))
+    assert not is_paper_case(with_overrides(load_run("default"), t_end=1.0))  # a changed solver setting too
+    assert set_label(setup) == "default (over default: gear.teeth_pinion)"
+    ctx = ReportContext(setup, ReportSettings.quick_settings(), tmp_path, False, set_label(setup))
+    assert ctx.params is setup.params
     cases = [_fake_case("a"), _fake_case("p", paper=True), _fake_case("b", fn=_boom), _fake_case("c", fail=True)]
     results, outputs = run_cases(ctx, cases, workers=1)
     by = {r.id: r for r in results}

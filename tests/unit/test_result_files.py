@@ -13,10 +13,10 @@ from exudyn_gearbox.results import SimulationResult
 
 
 @pytest.fixture(scope="module")
-def short_result(default_system):
+def short_result(default_system, default_solver):
     from exudyn_gearbox.backends import numpy_backend
 
-    settings = replace(default_system.params.solver, t_end=0.002)
+    settings = replace(default_solver, t_end=0.002)
     return numpy_backend.simulate(default_system, settings,
                                   outputs=OutputSpec(("a_r1", "theta_pin", "v_theta_pin", "mesh_phase",
                                                       "mesh_stiffness", "F_y3")))

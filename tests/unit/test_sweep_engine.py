@@ -116,7 +116,7 @@ def test_features_and_waveforms_equal_single_runs(killed_and_resumed):
     every = round(1.0 / (spec.dt * spec.sample_rate))
     assert every == 5
     for case in spec.cases:
-        single = simulate(case.params, outputs=OutputSpec(spec.channels, spec.sample_rate))
+        single = simulate(case.setup, outputs=OutputSpec(spec.channels, spec.sample_rate))
         expected = compute_features(single, spec.features, spec.channels, spec.transient)
         row = table[table["case_id"] == case.case_id].iloc[0]
         assert journal[case.case_id]["features"] == expected  # bit for bit
@@ -126,15 +126,15 @@ def test_features_and_waveforms_equal_single_runs(killed_and_resumed):
             assert row[path] == value
         stored = result.result(case.case_id)
         assert np.array_equal(stored.time, single.time)
-        full = simulate(case.params, outputs=OutputSpec(spec.channels, None))  # every step
+        full = simulate(case.setup, outputs=OutputSpec(spec.channels, None))  # every step
         for ch in spec.channels:
             assert np.array_equal(stored[ch], full[ch][::every]), ch
             assert np.array_equal(ds[ch].sel(case=case.case_id).values, full[ch][::every])
         # the complete parameter document of the case (with the sweep's outputs), as JSON; and
         # the manifest's way to the same parameters
-        kept = replace(case.params, outputs=OutputSettings(channels=spec.channels, sample_rate=spec.sample_rate))
+        kept = replace(case.setup, outputs=OutputSettings(channels=spec.channels, sample_rate=spec.sample_rate))
         assert stored.metadata["parameters"] == json.loads(json.dumps(parameters_document(kept)))
-        assert result.parameters(case.case_id) == case.params
+        assert result.parameters(case.case_id) == case.setup
         assert stored.unit("a_r1") == "m/s^2"
 
 
@@ -204,7 +204,7 @@ def test_failed_case_is_recorded(tmp_path):
         spec = _failing_spec()
         writer = DatasetWriter(tmp_path / "out", spec)
         for case in spec.cases:
-            _record(spec, writer, case, run_case(case.params, spec.channels, spec.sample_rate))
+            _record(spec, writer, case, run_case(case.setup, spec.channels, spec.sample_rate))
         writer.close()
     finally:
         del FEATURES["mean_test"]

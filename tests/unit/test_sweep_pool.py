@@ -45,11 +45,11 @@ def _rms_of(channel, result):
 def test_run_case_reduce_hook():
     """The reduced value equals the reduction of the returned arrays; no arrays come back;
     an exception in the reduction is the case's error."""
-    from exudyn_gearbox.parameters import load_parameters
+    from exudyn_gearbox.parameters import load_run
     from exudyn_gearbox.simulation import with_overrides
     from exudyn_gearbox.sweep.engine import run_case
 
-    p = with_overrides(load_parameters("default"), t_end=2e-4)
+    p = with_overrides(load_run("default"), t_end=2e-4)
     full = run_case(p, ("a_r1",), None)
     reduced = run_case(p, ("a_r1",), None, reduce=partial(_rms_of, "a_r1"))
     assert "channels" not in reduced and "time" not in reduced

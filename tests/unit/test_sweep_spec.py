@@ -35,7 +35,7 @@ def test_product_order_last_axis_fastest_and_zip():
         {"operating.input_speed": 30.0, "bearings.1.radial_clearance": v} for v in (5e-6, 1e-5, 2e-5)]
     assert spec.cases[4].params.bearings[0].radial_clearance == 1e-5
     assert spec.cases[4].params.operating.input_speed == 40.0
-    assert spec.cases[4].params.solver.t_end == 0.05  # [set] applies to every case
+    assert spec.cases[4].setup.solver.t_end == 0.05  # [set] applies to every case
     with pytest.raises(ParameterError, match="equal length"):
         _spec(axes, combine="zip")
     spec = _spec({"operating.input_speed": [30.0, 40.0], "operating.load_torque": [20.0, 30.0]}, combine="zip")
@@ -106,3 +106,34 @@ def test_spec_file_base_path_relative_to_the_spec(tmp_path):
     (tmp_path / "bad.toml").write_text("axes = [\n")
     with pytest.raises(ParameterError, match="TOML syntax error"):
         load_spec(tmp_path / "bad.toml")
+
+
+@pytest.mark.parametrize("axes, physics", [
+    ({"solver.method": ["rk4", "rk4-aligned"], "solver.rtol": [1e-6, 1e-7]}, False),
+    ({"operating.input_speed": [30.0, 40.0]}, True),
+])
+def test_a_sweep_over_solver_keys_builds_its_physics_once(monkeypatch, axes, physics):
+    """Cases that differ in solver settings only share their physics object and, in a worker,
+    one system (:func:`~exudyn_gearbox.simulation.system_for`): the spec's validation builds the
+    base system and the cases' runs reuse it. A sweep over the physics builds each case's."""
+    import exudyn_gearbox.simulation as simulation
+    from exudyn_gearbox.sweep.engine import run_case
+
+    builds = []
+    real = simulation.build_system
+
+    def counting(params, *args, **kwargs):
+        builds.append(params)
+        return real(params, *args, **kwargs)
+
+    monkeypatch.setattr(simulation, "build_system", counting)
+    monkeypatch.setattr(simulation, "_LAST_SYSTEM", [])
+    spec = _spec(axes, set={"solver.t_end": 0.002}, outputs={"channels": ["a_r1"], "transient": 0.0005})
+    assert len(builds) == 1  # the spec's check of its outputs against the model
+    for case in spec.cases:
+        run = run_case(case.setup, spec.channels, spec.sample_rate)
+        assert "error" not in run, run.get("error")
+        assert run["metadata"]["parameters"]["solver"]["method"] == case.setup.solver.method
+    assert len(builds) == (1 + len(spec.cases) if physics else 1), len(builds)
+    setups = [case.setup for case in spec.cases]  # kept alive: their ids are distinct objects' ids
+    assert (len({id(setup.params) for setup in setups}) == 1) != physics

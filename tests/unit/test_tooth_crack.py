@@ -15,7 +15,7 @@ from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.model.equations import acceleration, acceleration_reference, auxiliary_outputs
 from exudyn_gearbox.model.linearization import static_equilibrium
 from exudyn_gearbox.model.system import build_system
-from exudyn_gearbox.parameters import load_parameters
+from exudyn_gearbox.parameters import load_parameters, load_run, override_parameters
 from exudyn_gearbox.parameters.core import ToothCrack
 from exudyn_gearbox.physics import tooth_crack as tc
 from exudyn_gearbox.physics.gear_geometry import GearPairGeometry
@@ -114,13 +114,13 @@ def test_single_pair_reduction_at_the_deepest_crack():
 ])
 def test_bad_cracks_are_refused_in_one_line(settings, message):
     with pytest.raises(ParameterError, match=message) as err:
-        build_system(with_overrides(BASE, settings))
+        build_system(override_parameters(BASE, settings))
     assert "\n" not in str(err.value)
 
 
 def test_constant_mesh_refuses_a_crack():
     with pytest.raises(ParameterError, match=r"takes no \[gear.crack\] table"):
-        build_system(with_overrides(BASE, dict(crack_settings(1e-3), **{"gear.mesh_model": "constant",
+        build_system(override_parameters(BASE, dict(crack_settings(1e-3), **{"gear.mesh_model": "constant",
                                                                          "gear.constant_mesh_stiffness": 4e8})))
 
 
@@ -130,7 +130,7 @@ def test_only_the_pair_with_the_cracked_tooth_changes():
     (the pair that enters in cycle k is in contact for the cycles k ... k + 1 at contact ratio
     1.71: cycles 3 and 4 of each revolution, for the part of cycle 4 before it leaves)."""
     healthy = build_system(BASE)
-    cracked = build_system(with_overrides(BASE, crack_settings(0.6 * q_max(), tooth=3)))
+    cracked = build_system(override_parameters(BASE, crack_settings(0.6 * q_max(), tooth=3)))
     t0, q = static_equilibrium(healthy)
     v = np.zeros_like(q)
     f_m = healthy.mesh_frequency
@@ -152,7 +152,7 @@ def test_kernel_against_reference_with_a_crack(shafts):
     (which numbers the pairs again from docs/model.md), at states around the static
     equilibrium and times over the cracked pair's cycles."""
     base = BASE if shafts == "rigid" else load_parameters("flexible")
-    system = build_system(with_overrides(base, crack_settings(0.8 * tc.max_crack_depth(
+    system = build_system(override_parameters(base, crack_settings(0.8 * tc.max_crack_depth(
         base.gear, "gear", math.radians(45), base.options.tooth_model), member="gear", tooth=5)))
     t0, q0 = static_equilibrium(system)
     rng = np.random.default_rng(3)
@@ -165,19 +165,19 @@ def test_kernel_against_reference_with_a_crack(shafts):
 
 
 def test_crack_of_depth_zero_equals_healthy_bit_for_bit():
-    params = with_overrides(BASE, t_end=0.01)
-    healthy = numpy_backend.simulate(build_system(params), params.solver)
-    system = build_system(with_overrides(params, crack_settings(0.0)))
-    zero = numpy_backend.simulate(system, params.solver)
+    settings = with_overrides(load_run("default"), t_end=0.01).solver
+    healthy = numpy_backend.simulate(build_system(BASE), settings)
+    system = build_system(override_parameters(BASE, crack_settings(0.0)))
+    zero = numpy_backend.simulate(system, settings)
     for name in healthy.channels:
         assert np.array_equal(healthy[name], zero[name]), name
-    assert system.force_data.size == build_system(params).force_data.size  # no crack block
+    assert system.force_data.size == build_system(BASE).force_data.size  # no crack block
 
 
 def test_crack_table_from_toml_round_trip(tmp_path):
     """A ``[gear.crack]`` table in a user's file: read with the angle in degrees, written back
     by ``to_toml_dict`` with the same degrees."""
-    from exudyn_gearbox.parameters.loading import to_toml_dict
+    from exudyn_gearbox.parameters.document import to_toml_dict
 
     path = tmp_path / "crack.toml"
     path.write_text('[gear.crack]\nmember = "gear"\ntooth = 7\ndepth = 1.2e-3\nangle_deg = 60.0\n')

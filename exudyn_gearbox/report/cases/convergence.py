@@ -31,22 +31,23 @@ def run(ctx):
     tasks = []
     for coupling in st.conv_couplings:
         tasks.append(Task(("conv", coupling, "ref"), run_level,
-                          (ctx.params, coupling, "rk4-aligned", ref_dt, st.conv_t_end, sample_dt),
+                          (ctx.run, coupling, "rk4-aligned", ref_dt, st.conv_t_end, sample_dt),
                           st.conv_t_end / ref_dt * 8e-6 + 0.3))
         for method in st.conv_methods:
             for dt in st.conv_dts:
                 tasks.append(Task(("conv", coupling, method, dt), run_level,
-                                  (ctx.params, coupling, method, dt, st.conv_t_end, sample_dt),
+                                  (ctx.run, coupling, method, dt, st.conv_t_end, sample_dt),
                                   st.conv_t_end / dt * 8e-6 + 0.3))
     return tasks
 
 
-def run_level(params, coupling: str, method: str, dt: float, t_end: float, sample_dt: float) -> dict:
-    """One level: a_r1 and y_pin on the common ``sample_dt`` grid (``{"error"}`` on failure)."""
+def run_level(setup, coupling: str, method: str, dt: float, t_end: float, sample_dt: float) -> dict:
+    """One level of the run setup ``setup``: a_r1 and y_pin on the common ``sample_dt`` grid
+    (``{"error"}`` on failure)."""
     from exudyn_gearbox.simulation import with_overrides
     from exudyn_gearbox.sweep.engine import run_case
 
-    p = with_overrides(params, t_end=t_end, dt=dt, coupling=coupling, method=method)
+    p = with_overrides(setup, t_end=t_end, dt=dt, coupling=coupling, method=method)
     res = run_case(p, CHANNELS, 1.0 / sample_dt, "numpy", reduce=partial(_keep, coupling, method, dt))
     if "error" in res:
         return {"error": res["error"]}

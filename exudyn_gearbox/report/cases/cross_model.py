@@ -20,19 +20,20 @@ KEY = ("cross_model",)
 
 def run(ctx):
     st = ctx.settings
-    return [Task(KEY, run_cross_model, (ctx.params, st.cross_t_end, st.dt), 8.0 + st.cross_t_end * 60.0)]
+    return [Task(KEY, run_cross_model, (ctx.run, st.cross_t_end, st.dt), 8.0 + st.cross_t_end * 60.0)]
 
 
-def run_cross_model(params, t_end: float, dt: float) -> dict:
-    """:func:`exudyn_gearbox.compare.run_comparison` plus a_r1 and y_pin of both backends."""
+def run_cross_model(setup, t_end: float, dt: float) -> dict:
+    """:func:`exudyn_gearbox.compare.run_comparison` plus a_r1 and y_pin of both backends (of the
+    run setup ``setup``)."""
     from exudyn_gearbox.compare import run_comparison
     from exudyn_gearbox.simulation import simulate, with_overrides
 
     try:
         start = _time.perf_counter()
-        comparison = run_comparison(params, t_end=t_end, dt=dt)
+        comparison = run_comparison(setup, t_end=t_end, dt=dt)
         compare_wall = _time.perf_counter() - start
-        p = with_overrides(params, t_end=t_end, dt=dt, method="rk4")
+        p = with_overrides(setup, t_end=t_end, dt=dt, method="rk4")
         traces = {}
         for backend in ("numpy", "exudyn"):
             start = _time.perf_counter()

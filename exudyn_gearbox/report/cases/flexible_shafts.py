@@ -52,7 +52,7 @@ def run(ctx) -> list[Task]:
     tasks = [Task(LINEAR, shafts_runs.run_linear, (ctx.params,), 12.0),
              Task(TIME, shafts_runs.run_rigid_vs_beam, (st.t_end, st.dt), 8 * (st.t_end * 3.0 + 0.5) + 12.0)]
     if not ctx.paper_case:
-        tasks.append(Task(OWN, shafts_runs.run_own, (ctx.params, st.t_end, st.dt), 2 * (st.t_end * 3.0 + 0.5) + 3))
+        tasks.append(Task(OWN, shafts_runs.run_own, (ctx.run, st.t_end, st.dt), 2 * (st.t_end * 3.0 + 0.5) + 3))
     return tasks
 
 

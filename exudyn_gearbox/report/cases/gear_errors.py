@@ -57,15 +57,14 @@ def variants(params) -> dict:
     }
 
 
-def run_lines(params, settings: dict, t_end: float, dt: float) -> dict:
-    """One run with ``settings`` over ``params``: a_r1 at f_m, 2 f_m, 3 f_m [m/s^2], the
+def run_lines(setup, settings: dict, t_end: float, dt: float) -> dict:
+    """One run with ``settings`` over the run setup ``setup``: a_r1 at f_m, 2 f_m, 3 f_m [m/s^2], the
     :data:`SIDEBANDS` (nearest bin), and the tooth-contact statistics, after the transient."""
     from exudyn_gearbox.contact import contact_statistics
-    from exudyn_gearbox.parameters import override_parameters
     from exudyn_gearbox.signal import default_transient
     from exudyn_gearbox.simulation import simulate, with_overrides
 
-    r = simulate(with_overrides(override_parameters(params, settings), t_end=t_end, dt=dt))
+    r = simulate(with_overrides(setup, settings, t_end=t_end, dt=dt))
     t0 = default_transient(t_end)
     spec = r.spectrum("a_r1", t_start=t0)
     f_m = r.metadata["mesh_frequency_hz"]
@@ -80,11 +79,11 @@ def run_lines(params, settings: dict, t_end: float, dt: float) -> dict:
             "resolution_hz": spec.resolution}
 
 
-def run_gear_errors(params, t_end: float, dt: float) -> dict:
+def run_gear_errors(setup, t_end: float, dt: float) -> dict:
     """Simulate each of :func:`variants` (:func:`run_lines`)."""
     start = _time.perf_counter()
-    out = {"runs": {label: run_lines(params, settings, t_end, dt)
-                    for label, settings in variants(params).items()},
+    out = {"runs": {label: run_lines(setup, settings, t_end, dt)
+                    for label, settings in variants(setup.params).items()},
            "t_end_s": t_end, "dt_s": dt, "grade": GRADE}
     out["wall_time_s"] = _time.perf_counter() - start
     return out
@@ -97,7 +96,7 @@ def family(sb: dict, name: str) -> float:
 
 def run(ctx) -> list[Task]:
     t_end = ctx.settings.gear_errors_t_end
-    return [Task(KEY, run_gear_errors, (ctx.params, t_end, ctx.settings.dt), 5 * (t_end * 1.5 + 0.5))]
+    return [Task(KEY, run_gear_errors, (ctx.run, t_end, ctx.settings.dt), 5 * (t_end * 1.5 + 0.5))]
 
 
 def evaluate(ctx, outputs) -> CaseResult:

@@ -45,7 +45,7 @@ def _plain(ev: dict) -> dict:
     return {k: (_plain(v) if isinstance(v, dict) else v) for k, v in ev.items() if k != "ses"}
 
 
-def run_localized_faults(params, t_end: float, dt: float) -> dict:
+def run_localized_faults(setup, t_end: float, dt: float) -> dict:
     """The fault runs (numpy backend, step ``dt`` [s], ``t_end`` [s] each): the bearing-1 spalls
     at the fault cases' operating point (:func:`~exudyn_gearbox.report.fault_signatures.run_fault_cases`)
     and the cracked pinion tooth at the set's own (:func:`~exudyn_gearbox.report.fault_signatures.run_crack_case`)."""
@@ -53,7 +53,7 @@ def run_localized_faults(params, t_end: float, dt: float) -> dict:
     from exudyn_gearbox.simulation import with_overrides
 
     start = _time.perf_counter()
-    base = with_overrides(params, dt=dt)
+    base = with_overrides(setup, dt=dt)
     bearing = run_fault_cases(base, t_end=t_end)
     out = {"frequencies": bearing.pop("frequencies"), "t_end_s": t_end, "dt_s": dt}
     out["faults"] = {loc: _plain(ev) for loc, ev in bearing.items()}
@@ -73,7 +73,7 @@ def _row(name: str, ev: dict) -> tuple:
 
 def run(ctx) -> list[Task]:
     t_end = t_end_for(ctx.settings)
-    return [Task(KEY, run_localized_faults, (ctx.params, t_end, ctx.settings.dt), 6 * (t_end * 1.5 + 0.5))]
+    return [Task(KEY, run_localized_faults, (ctx.run, t_end, ctx.settings.dt), 6 * (t_end * 1.5 + 0.5))]
 
 
 def evaluate(ctx, outputs) -> CaseResult:

@@ -67,12 +67,13 @@ def _variant(p, dt) -> dict:
 def run_printed(t_end: float, dt: float = 1e-5) -> dict:
     """The shipped printed set against the shipped default: eigenvalues, a short Radau run."""
     from exudyn_gearbox.errors import StiffSystemError
-    from exudyn_gearbox.parameters import load_parameters
+    from exudyn_gearbox.parameters import load_run
     from exudyn_gearbox.simulation import simulate, with_overrides
 
-    printed, default = load_parameters("printed"), load_parameters("default")
+    printed, default = load_run("printed"), load_run("default")
     start = _time.perf_counter()
-    out: dict = {"variants": {name: _variant(p, dt) for name, p in printed_variants(printed, default).items()},
+    out: dict = {"variants": {name: _variant(p, dt)
+                              for name, p in printed_variants(printed.params, default.params).items()},
                  "t_end": t_end, "dt": dt}
     runs = {}
     for label, p in (("printed (radau)", with_overrides(printed, t_end=t_end, dt=dt, method="radau")),

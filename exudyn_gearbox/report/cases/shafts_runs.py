@@ -40,25 +40,30 @@ CAMPBELL_SPEEDS_HZ = (10.0, 30.0, 50.0, 70.0)
 """Input speeds of the flexible set's Campbell diagram [Hz]."""
 
 
-def variant_parameters(base: str, geometry: str):
-    """The shipped set ``base`` with ``gear.mesh_geometry = geometry``."""
-    from exudyn_gearbox.parameters import load_parameters, override_parameters
+def variant_run(base: str, geometry: str):
+    """The run setup of the shipped set ``base`` with ``gear.mesh_geometry = geometry``."""
+    from exudyn_gearbox.parameters import load_run, override_run
 
-    return override_parameters(load_parameters(base), {"gear.mesh_geometry": geometry})
+    return override_run(load_run(base), {"gear.mesh_geometry": geometry})
+
+
+def variant_parameters(base: str, geometry: str):
+    """The physics of :func:`variant_run`."""
+    return variant_run(base, geometry).params
 
 
 def _rms(x: np.ndarray) -> float:
     return float(np.sqrt(np.mean((x - x.mean()) ** 2)))
 
 
-def run_variant(params, coupling: str, t_end: float, dt: float, keep_spectrum: bool = False) -> dict:
-    """One run of ``params``, reduced: RMS/mean of Delta a [um] and theta [urad], mesh stiffness
+def run_variant(setup, coupling: str, t_end: float, dt: float, keep_spectrum: bool = False) -> dict:
+    """One run of the run setup ``setup``, reduced: RMS/mean of Delta a [um] and theta [urad], mesh stiffness
     [N/m], a_r1 [m/s^2] (RMS and at f_m, 2 f_m); the a_r1 spectrum with ``keep_spectrum``."""
     from exudyn_gearbox.outputs import OutputSpec
     from exudyn_gearbox.signal import default_transient
     from exudyn_gearbox.simulation import simulate, with_overrides
 
-    r = simulate(with_overrides(params, t_end=t_end, dt=dt, coupling=coupling), outputs=OutputSpec(CHANNELS))
+    r = simulate(with_overrides(setup, t_end=t_end, dt=dt, coupling=coupling), outputs=OutputSpec(CHANNELS))
     keep = r.time >= default_transient(t_end)
     f_m = float(r.metadata["mesh_frequency_hz"])
     spec = r.spectrum("a_r1")
@@ -89,9 +94,9 @@ def quasi_static_stiffness_change(params) -> dict:
     from exudyn_gearbox.model.equations import auxiliary_outputs
     from exudyn_gearbox.model.linearization import static_equilibrium
     from exudyn_gearbox.model.system import build_system
-    from exudyn_gearbox.simulation import with_overrides
+    from exudyn_gearbox.parameters import override_parameters
 
-    system = build_system(with_overrides(params, coupling="full"))
+    system = build_system(override_parameters(params, {"solver.coupling": "full"}))
     t, q = static_equilibrium(system)
     aux = auxiliary_outputs(system, t, q, 0 * q)
     phase = (np.arange(PHASE_SAMPLES) + 0.5) / PHASE_SAMPLES
@@ -102,30 +107,30 @@ def quasi_static_stiffness_change(params) -> dict:
             "predicted_rel_change": k_static / k_zero - 1.0}
 
 
-def coupled_against_decoupled(params, t_end: float, dt: float) -> dict:
+def coupled_against_decoupled(setup, t_end: float, dt: float) -> dict:
     """The coupled run (with its spectrum), the decoupled one, their mean-stiffness difference
-    and its quasi-static prediction, for one parameter set."""
-    c = run_variant(params, "full", t_end, dt, keep_spectrum=True)
-    d = run_variant(params, "none", t_end, dt)
+    and its quasi-static prediction, for one run setup."""
+    c = run_variant(setup, "full", t_end, dt, keep_spectrum=True)
+    d = run_variant(setup, "none", t_end, dt)
     c["coupled_minus_decoupled_mean_k_rel"] = c["mean_k_n_per_m"] / d["mean_k_n_per_m"] - 1.0
     c["decoupled"] = d
-    c.update(quasi_static_stiffness_change(params))
+    c.update(quasi_static_stiffness_change(setup.params))
     return c
 
 
 def run_rigid_vs_beam(t_end: float, dt: float) -> dict:
     """All :data:`VARIANTS`, coupled and decoupled, with the quasi-static prediction."""
     start = _time.perf_counter()
-    out = {"variants": {label: coupled_against_decoupled(variant_parameters(base, geometry), t_end, dt)
+    out = {"variants": {label: coupled_against_decoupled(variant_run(base, geometry), t_end, dt)
                         for label, base, geometry in VARIANTS}}
     out["wall_time_s"] = _time.perf_counter() - start
     return out
 
 
-def run_own(params, t_end: float, dt: float) -> dict:
-    """:func:`coupled_against_decoupled` for the report's own set."""
+def run_own(setup, t_end: float, dt: float) -> dict:
+    """:func:`coupled_against_decoupled` for the report's own set (its run setup)."""
     start = _time.perf_counter()
-    out = {"run": coupled_against_decoupled(params, t_end, dt)}
+    out = {"run": coupled_against_decoupled(setup, t_end, dt)}
     out["wall_time_s"] = _time.perf_counter() - start
     return out
 

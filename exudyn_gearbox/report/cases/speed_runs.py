@@ -29,11 +29,11 @@ def speed_tasks(ctx, aligned: bool = False) -> list[Task]:
     tasks = []
     for speed in ctx.speeds:
         for coupling in ("full", "none"):
-            tasks.append(Task(("speed", speed, coupling), run_speed, (ctx.params, speed, coupling, st.t_end, st.dt),
+            tasks.append(Task(("speed", speed, coupling), run_speed, (ctx.run, speed, coupling, st.t_end, st.dt),
                               st.t_end * (3.0 if coupling == "full" else 1.5) + 0.5))
         if aligned:
             tasks.append(Task(("aligned", speed), run_speed,
-                              (ctx.params, speed, "full", st.t_end, st.dt, "rk4-aligned"), st.t_end * 4.0 + 0.5))
+                              (ctx.run, speed, "full", st.t_end, st.dt, "rk4-aligned"), st.t_end * 4.0 + 0.5))
     return tasks
 
 
@@ -47,12 +47,13 @@ def speed_keys(ctx) -> list[tuple]:
     return [("speed", s, c) for s in ctx.speeds for c in ("full", "none")]
 
 
-def run_speed(params, speed_hz: float, coupling: str, t_end: float, dt: float, method: str = "rk4") -> dict:
-    """One operating point, simulated and reduced in the worker (``{"error"}`` on failure)."""
+def run_speed(setup, speed_hz: float, coupling: str, t_end: float, dt: float, method: str = "rk4") -> dict:
+    """One operating point of the run setup ``setup``, simulated and reduced in the worker
+    (``{"error"}`` on failure)."""
     from exudyn_gearbox.simulation import with_overrides
     from exudyn_gearbox.sweep.engine import run_case
 
-    p = with_overrides(params, speed_hz=speed_hz, t_end=t_end, dt=dt, coupling=coupling, method=method)
+    p = with_overrides(setup, speed_hz=speed_hz, t_end=t_end, dt=dt, coupling=coupling, method=method)
     res = run_case(p, None, None, "numpy", reduce=partial(reduce_speed_run, p))
     if "error" in res:
         return {"error": res["error"]}
@@ -60,10 +61,10 @@ def run_speed(params, speed_hz: float, coupling: str, t_end: float, dt: float, m
 
 
 def reduce_speed_run(p, r) -> dict:
-    """What Fig. 6/8/10/11 and Tables 3/4 need of the run ``r`` of the set ``p``."""
+    """What Fig. 6/8/10/11 and Tables 3/4 need of the run ``r`` of the run setup ``p``."""
     from exudyn_gearbox.model.system import build_system
 
-    system = build_system(p)
+    system = build_system(p.params, duration=p.solver.t_end)
     t0 = default_transient(float(r.time[-1]))
     f_r1 = system.input_speed
     f_m = system.mesh_frequency
@@ -87,8 +88,8 @@ def reduce_speed_run(p, r) -> dict:
     one = (r.time >= t0 - 1e-12) & (r.time <= t0 + rev + 1e-12)
     orb = r.time >= max(t0, float(r.time[-1]) - 5 * rev) - 1e-12
     return {
-        "speed_hz": float(p.operating.input_speed),
-        "coupling": p.options.coupling,
+        "speed_hz": float(p.params.operating.input_speed),
+        "coupling": p.params.options.coupling,
         "method": p.solver.method,
         "t_end": float(p.solver.t_end),
         "dt": float(p.solver.dt),
@@ -96,7 +97,7 @@ def reduce_speed_run(p, r) -> dict:
         "f_r1": f_r1,
         "f_r2": system.output_speed,
         "f_m": f_m,
-        "teeth_pinion": p.gear.teeth_pinion,
+        "teeth_pinion": p.params.gear.teeth_pinion,
         "bearing_frequencies": system.bearing_frequencies(),
         "bearing_shaft_speeds_hz": [c.info["shaft_speed_hz"] for c in system.bearing_components],
         "nominal_mean_stiffness": float(system.mesh_table.nominal_summary()["mean_n_per_m"]),
