@@ -37,7 +37,7 @@ def main(argv: list[str] | None = None) -> Path:
     import matplotlib.pyplot as plt
 
     from exudyn_gearbox.parameters import load_parameters
-    from exudyn_gearbox.physics.mesh_table import build_mesh_stiffness_table
+    from exudyn_gearbox.physics.mesh_table_build import build_mesh_stiffness_table
 
     params = load_parameters("default")
     gear = params.gear

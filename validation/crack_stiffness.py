@@ -59,7 +59,7 @@ def main(argv=None) -> dict:
     from exudyn_gearbox.files import write_text_atomically
     from exudyn_gearbox.parameters import load_parameters
     from exudyn_gearbox.parameters.core import ToothCrack
-    from exudyn_gearbox.physics.mesh_table import build_mesh_stiffness_table
+    from exudyn_gearbox.physics.mesh_table_build import build_mesh_stiffness_table
     from exudyn_gearbox.physics.tooth_crack import max_crack_depth, root_half_thickness
 
     params = load_parameters("default")

@@ -147,14 +147,15 @@ def _run_rk4_compiled(system, settings, progress, resolved):
     limits = state_limits(system)
     chunk = max(1, min(n_steps, 20000))
     done = 0
-    kernel.rk4_chunk(0.0, dt, 0, 0, q, v, lin, data, idx, aligned, limits, every, q_sel, v_sel,
-                     a_sel, aux_sel, out_q, out_v, out_a, out_aux, 0)  # compiles, or loads the cache
+    advance = kernel.rk4_aligned_chunk if aligned else kernel.rk4_chunk
+    advance(0.0, dt, 0, 0, q, v, lin, data, idx, limits, every, q_sel, v_sel,
+            a_sel, aux_sel, out_q, out_v, out_a, out_aux, 0)  # compiles, or loads the cache
     loop_start = _time.perf_counter()
     while done < n_steps:
         m = min(chunk, n_steps - done)
-        status, step, dof = kernel.rk4_chunk(0.0, dt, done, m, q, v, lin, data, idx, aligned, limits,
-                                             every, q_sel, v_sel, a_sel, aux_sel, out_q, out_v,
-                                             out_a, out_aux, (done + every - 1) // every)
+        status, step, dof = advance(0.0, dt, done, m, q, v, lin, data, idx, limits,
+                                    every, q_sel, v_sel, a_sel, aux_sel, out_q, out_v,
+                                    out_a, out_aux, (done + every - 1) // every)
         if status:
             raise SimulationUnstable(_unstable_message(system, status, step * dt, dof, dt))
         done += m

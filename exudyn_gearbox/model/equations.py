@@ -166,7 +166,7 @@ def _cracked_pair_stiffness(system, phase, cycle, delta_a, theta, ns, ks):
     crack = system.params.gear.crack
     if crack is None or crack.depth == 0.0:
         return ks
-    from exudyn_gearbox.physics.mesh_table import build_mesh_stiffness_table
+    from exudyn_gearbox.physics.mesh_table_build import build_mesh_stiffness_table
     from exudyn_gearbox.physics.tooth_crack import teeth_of
 
     o = system.params.options

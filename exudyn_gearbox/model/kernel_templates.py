@@ -216,15 +216,57 @@ def zone_bits(mask, shift):
     return (mask >> shift) & ((1 << ZONE_BITS) - 1)
 
 
-def rk4_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, aligned, limits, store_every,
+def store_sample(store, q, v, acc, aux, q_sel, v_sel, a_sel, aux_sel, out_q, out_v, out_a, out_aux):
+    """Write the selected q, v, acceleration and aux values into column ``store`` of the outputs."""
+    for k in range(q_sel.shape[0]):
+        out_q[k, store] = q[q_sel[k]]
+    for k in range(v_sel.shape[0]):
+        out_v[k, store] = v[v_sel[k]]
+    for k in range(a_sel.shape[0]):
+        out_a[k, store] = acc[a_sel[k]]
+    for k in range(aux_sel.shape[0]):
+        out_aux[k, store] = aux[aux_sel[k]]
+
+
+def rk4_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, limits, store_every,
               q_sel, v_sel, a_sel, aux_sel, out_q, out_v, out_a, out_aux, store0):
-    """Advance n_steps from step index n0 (time t0 + n0 dt); store every store_every-th state.
+    """Advance n_steps of the classical RK4 from step index n0 (time t0 + n0 dt); store every
+    store_every-th state.
 
     Storage is channel-major: out_q[k, s] is DOF q_sel[k] at stored sample s (each channel of
     the result is a contiguous row, with no copy); likewise velocities (v_sel), accelerations
-    (a_sel) and auxiliary outputs (aux_sel).
+    (a_sel) and auxiliary outputs (aux_sel). The loop of ``rk4-aligned`` is
+    :func:`rk4_aligned_chunk`, a function of its own, so that a run of plain RK4 compiles none
+    of the contact-set and event kernels (a first run compiles about a third less).
 
-    ``aligned``: each step is split where the tooth-contact set or a spall zone changes (time
+    Returns (status, step, dof): status 0 ok, 1 non-finite, 2 out of range.
+    """
+    n = q.shape[0]
+    acc = np.empty(n)
+    aux = np.empty(idx[PLAN_N_AUX])
+    work = np.empty((9, n))
+    store = store0
+    unmasked = np.int64(-1)  # not the literal -1: numba would compile the callees once more for it
+    for s in range(n_steps):
+        step = n0 + s
+        t = t0 + step * dt
+        acceleration(t, q, v, lin, data, idx, unmasked, acc, aux)
+        if step % store_every == 0:
+            store_sample(store, q, v, acc, aux, q_sel, v_sel, a_sel, aux_sel, out_q, out_v, out_a, out_aux)
+            store += 1
+        rk4_substep(t, dt, q, v, lin, data, idx, unmasked, acc, aux, work)
+        for i in range(n):
+            status = state_status(q[i], v[i], limits[i])
+            if status != 0:
+                return status, step + 1, i
+    return 0, n0 + n_steps, -1
+
+
+def rk4_aligned_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, limits, store_every,
+                      q_sel, v_sel, a_sel, aux_sel, out_q, out_v, out_a, out_aux, store0):
+    """:func:`rk4_chunk` for ``rk4-aligned``: arguments, storage and returns as there.
+
+    Each step is split where the tooth-contact set or a spall zone changes (time
     switches, located by bisection on time with Delta a frozen at the sub-step start), and the
     set is frozen per sub-step. With state-dependent switches (:func:`switch_state_at`: the
     flanks of separating teeth), their states at the sub-step start are frozen too, and when the
@@ -248,17 +290,10 @@ def rk4_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, aligned, limits, store_
         t = t0 + step * dt
         acceleration(t, q, v, lin, data, idx, unmasked, acc, aux)
         if step % store_every == 0:
-            for k in range(q_sel.shape[0]):
-                out_q[k, store] = q[q_sel[k]]
-            for k in range(v_sel.shape[0]):
-                out_v[k, store] = v[v_sel[k]]
-            for k in range(a_sel.shape[0]):
-                out_a[k, store] = acc[a_sel[k]]
-            for k in range(aux_sel.shape[0]):
-                out_aux[k, store] = aux[aux_sel[k]]
+            store_sample(store, q, v, acc, aux, q_sel, v_sel, a_sel, aux_sel, out_q, out_v, out_a, out_aux)
             store += 1
-        # One call site of rk4_substep for both methods and for the event search (it is
-        # inlined: one copy).
+        # One call site of rk4_substep for the sub-steps and the event search (it is inlined:
+        # one copy).
         ta = t
         t_step_end = t + dt
         tb = t_step_end
@@ -271,7 +306,7 @@ def rk4_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, aligned, limits, store_
         lo = 0.0
         hi = 0.0
         while True:
-            if aligned and not searching:
+            if not searching:
                 tb = next_contact_change(ta, t_step_end, q, data, idx)
                 h = tb - ta
                 contact = contact_mask_at(ta + 0.5 * h, q, data, idx)
@@ -312,7 +347,7 @@ def rk4_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, aligned, limits, store_
                         break
                     continue
             ta = tb
-            if not aligned or not ta < t_step_end:
+            if not ta < t_step_end:
                 break
         for i in range(n):
             status = state_status(q[i], v[i], limits[i])
@@ -388,10 +423,10 @@ def exudyn_force(t, q, v, buf, ints):
 
 
 TEMPLATES = (stage_acceleration, acceleration, next_contact_change, rk4_substep, state_status, zone_bits,
-             rk4_chunk, aux_history, exudyn_force)
+             store_sample, rk4_chunk, rk4_aligned_chunk, aux_history, exudyn_force)
 """Functions compiled in each generated kernel module, in this order."""
 
-INLINED = ("stage_acceleration", "rk4_substep", "state_status", "zone_bits")
+INLINED = ("stage_acceleration", "rk4_substep", "state_status", "zone_bits", "store_sample")
 """Templates compiled with numba's ``inline="always"``: inlined into their callers at numba's
 level, so that an RK4 step is mostly one function. A call of a compiled function costs an NRT
 reference-count increment and decrement of most of its array arguments (with the 16 arrays of

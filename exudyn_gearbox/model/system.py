@@ -29,7 +29,8 @@ from exudyn_gearbox.layout import concatenate_layouts
 from exudyn_gearbox.parameters import GearboxParameters
 from exudyn_gearbox.physics.bearing import characteristic_frequencies, hertz_constant
 from exudyn_gearbox.physics.gear_geometry import GearPairGeometry, centres_angle
-from exudyn_gearbox.physics.mesh_table import MeshStiffnessTable, build_mesh_stiffness_table
+from exudyn_gearbox.physics.mesh_table import MeshStiffnessTable
+from exudyn_gearbox.physics.mesh_table_build import build_mesh_stiffness_table
 
 __all__ = ["GearboxSystem", "LinearLink", "build_system", "input_torque"]
 

@@ -15,14 +15,12 @@ once, :func:`~exudyn_gearbox.physics.gear_geometry.operating_geometry` (compiled
 kernels and the table build; its plain Python function is that of
 :class:`~exudyn_gearbox.physics.gear_geometry.GearPairGeometry`, read by the direct integration).
 
-Tables are cached in memory (:func:`build_mesh_stiffness_table`) and on disk
-(:mod:`exudyn_gearbox.derived_cache`); :func:`compute_mesh_stiffness_table` builds one without
-caching. Units: lengths [m], angles [rad], compliances [m/N], stiffness [N/m].
+The tables are built, and cached in memory and on disk, by
+:mod:`exudyn_gearbox.physics.mesh_table_build`. Units: lengths [m], angles [rad], compliances [m/N], stiffness [N/m].
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, field
 
@@ -32,16 +30,12 @@ import numpy as np
 from exudyn_gearbox.layout import PackedLayout
 from exudyn_gearbox.parameters.core import GearParams
 from exudyn_gearbox.physics.gear_geometry import GearPairGeometry, operating_geometry
-from exudyn_gearbox.physics.mesh_stiffness import COMPONENTS, gauss_components, hertz_stiffness
-from exudyn_gearbox.physics.tooth_crack import crack_tip_height, root_half_thickness
 
 __all__ = [
     "MASK_FLAG_FIRST_QUARTER",
     "MASK_FLAG_LAST_QUARTER",
     "TABLE_HEADER",
     "MeshStiffnessTable",
-    "build_mesh_stiffness_table",
-    "compute_mesh_stiffness_table",
     "contact_mask_kernel",
     "mesh_stiffness_kernel",
     "pair_geometry",
@@ -57,7 +51,7 @@ __all__ = [
 #: boundary within a frozen sub-step (see :func:`mesh_stiffness_kernel`).
 MASK_FLAG_FIRST_QUARTER = 1 << 29
 MASK_FLAG_LAST_QUARTER = 1 << 30
-_MAX_PAIR_BITS = 28
+MAX_PAIR_BITS = 28
 
 
 TABLE_HEADER = PackedLayout(tuple((name, 1) for name in (
@@ -78,8 +72,8 @@ _H_NP, _H_LOP, _H_IHP, _H_OFFP = (_H["n_pinion"], _H["roll_min_pinion"], _H["inv
                                   _H["offset_pinion"])
 _H_NG, _H_LOG, _H_IHG, _H_OFFG = (_H["n_gear"], _H["roll_min_gear"], _H["inv_step_gear"],
                                   _H["offset_gear"])
-_HEADER_SIZE = TABLE_HEADER.size
-_MAGIC = 6336.0
+HEADER_SIZE = TABLE_HEADER.size
+TABLE_MAGIC = 6336.0
 
 
 @njit
@@ -282,7 +276,7 @@ def _pairs_many(phase, delta_a, data):
         if mask < 0:
             out[i] = -1
             continue
-        mask &= (1 << _MAX_PAIR_BITS) - 1
+        mask &= (1 << MAX_PAIR_BITS) - 1
         count = 0
         while mask:
             count += mask & 1
@@ -452,189 +446,3 @@ def _nominal_summary(data) -> tuple[float, float, float]:
     phase = np.arange(200_000) / 200_000.0
     k = _stiffness_many(phase, np.zeros_like(phase), np.zeros_like(phase), data)
     return float(k.mean()), float(k.min()), float(k.max())
-
-
-_TABLE_ARRAYS = ("roll_pinion", "roll_gear", "components_pinion", "components_gear",
-                 "nominal_jump_phases", "_data")
-_TABLE_SCALARS = ("delta_a_max", "hertz_compliance", "pair_index_min", "pair_index_max",
-                  "interpolation_error_bound")
-
-
-@functools.lru_cache(maxsize=16)
-def build_mesh_stiffness_table(gear: GearParams, delta_a_max: float = 1e-4,
-                               n_grid: int = 257, margin: float = 0.1, *,
-                               tooth_model: str, tooth_torsion: bool,
-                               crack=None) -> MeshStiffnessTable:
-    """Tabulate the per-tooth compliances of the pair (cached on the frozen ``gear``, and on
-    disk by :mod:`exudyn_gearbox.derived_cache`; arguments and result as
-    :func:`compute_mesh_stiffness_table`, bit for bit)."""
-    from exudyn_gearbox import derived_cache
-
-    def compute():
-        table = compute_mesh_stiffness_table(gear, delta_a_max, n_grid, margin,
-                                             tooth_model=tooth_model, tooth_torsion=tooth_torsion,
-                                             crack=crack)
-        arrays = {name: getattr(table, name) for name in _TABLE_ARRAYS + _TABLE_SCALARS}
-        arrays["nominal"] = np.array(table.nominal_summary_tuple())
-        return arrays
-
-    key = (gear, float(delta_a_max), int(n_grid), float(margin), str(tooth_model), bool(tooth_torsion))
-    stored = derived_cache.cached("mesh-table", key if crack is None else key + (crack,), compute,
-                                   code=derived_cache.PHYSICS_CODE)
-    arrays = {name: stored[name] for name in _TABLE_ARRAYS}
-    for arr in arrays.values():
-        arr.setflags(write=False)
-    return MeshStiffnessTable(
-        gear=gear, geometry=GearPairGeometry.from_params(gear), tooth_model=tooth_model,
-        tooth_torsion=bool(tooth_torsion),
-        delta_a_max=float(stored["delta_a_max"]), hertz_compliance=float(stored["hertz_compliance"]),
-        pair_index_min=int(stored["pair_index_min"]), pair_index_max=int(stored["pair_index_max"]),
-        interpolation_error_bound=float(stored["interpolation_error_bound"]),
-        _nominal=tuple(float(x) for x in stored["nominal"]), **arrays)
-
-
-def compute_mesh_stiffness_table(gear: GearParams, delta_a_max: float = 1e-4,
-                                 n_grid: int = 257, margin: float = 0.1, *,
-                                 tooth_model: str, tooth_torsion: bool,
-                                 crack=None) -> MeshStiffnessTable:
-    """Tabulate the per-tooth compliances of the pair (no caching).
-
-    Parameters
-    ----------
-    gear : GearParams
-    delta_a_max : float
-        Largest |Delta a| the table must cover [m].
-    n_grid : int
-        Grid points per gear over its roll-angle range (uniform; cubic interpolation).
-    margin : float
-        Extra roll range on both ends, in mesh periods of pinion roll (2 pi / z1), for
-        contact sets frozen beyond the end of a contact interval [-].
-    tooth_model, tooth_torsion
-        The model options ``gear.tooth_model`` and ``gear.tooth_torsion``
-        (:func:`pair_stiffness_direct`).
-    crack : ToothCrack or None
-        If given, the rows of ``crack.member`` are those of a tooth with this crack
-        (:mod:`exudyn_gearbox.physics.tooth_crack`; ``crack.tooth`` is not used): the table
-        then gives the stiffness of every pair as if it held the cracked tooth, and the
-        mesh term uses it for the one pair that does. Grids and header are the healthy
-        table's, bit for bit.
-
-    Returns
-    -------
-    MeshStiffnessTable
-
-    Notes
-    -----
-    The components are integrated with 64-point Gauss-Legendre quadrature (agrees with
-    ``scipy.integrate.quad`` to about 1e-14). The table's ``interpolation_error_bound`` is
-    derived from the grid (fourth differences); with the default 257 points it is about
-    1e-8 and the measured error against direct integration is about 3e-9
-    (``docs/mesh_stiffness.md``). Takes about 5 ms.
-    """
-    if not (delta_a_max > 0 and math.isfinite(delta_a_max)):
-        raise ValueError(f"delta_a_max = {delta_a_max!r}: must be a finite number > 0")
-    if n_grid < 8:
-        raise ValueError(f"n_grid = {n_grid!r}: must be at least 8")
-    geom = GearPairGeometry.from_params(gear)
-    # header constants, and the operating geometry at +-delta_a_max, from the compiled coding
-    a, rb1, rb2 = geom.center_distance, geom.base_radius_pinion, geom.base_radius_gear
-    rbs = rb1 + rb2
-    rho1_max, rho2_max = geom.tip_roll("pinion"), geom.tip_roll("gear")
-    theta_p = geom.angular_pitch_pinion
-    _, rho1_start0, alpha_ref = operating_geometry(a, rbs, rb1, rb2, rho2_max, 0.0)
-    if not delta_a_max < 0.5 * (a - rbs):
-        raise ValueError(f"delta_a_max = {delta_a_max!r} m: too large for this geometry")
-    operating = {}
-    for da in (-delta_a_max, 0.0, delta_a_max):
-        loa, lo, alpha_op = operating_geometry(a, rbs, rb1, rb2, rho2_max, da)
-        operating[da] = (loa, lo, alpha_op - alpha_ref)
-
-    # pair indices n that can be in contact for phase in [-0.5, 1.5]
-    s_lo = min((lo - rho1_start0 - shift) / theta_p for _, lo, shift in operating.values())
-    s_hi = max((rho1_max - rho1_start0 - shift) / theta_p for _, _, shift in operating.values())
-    n_lo, n_hi = math.floor(s_lo - 1.5), math.ceil(s_hi + 0.5)
-    if n_hi - n_lo + 1 > _MAX_PAIR_BITS:
-        raise ValueError("contact ratio too large for the pair bit mask")
-
-    # roll ranges of the pinion and gear flanks over |delta_a| <= delta_a_max
-    d_roll = margin * theta_p
-    rho1_lo, rho1_hi = math.inf, -math.inf
-    rho2_lo, rho2_hi = math.inf, -math.inf
-    for loa, lo, _ in operating.values():
-        a_lo, a_hi = lo - d_roll, rho1_max + d_roll
-        rho1_lo, rho1_hi = min(rho1_lo, a_lo), max(rho1_hi, a_hi)
-        rho2_lo = min(rho2_lo, (loa - rb1 * a_hi) / rb2)
-        rho2_hi = max(rho2_hi, (loa - rb1 * a_lo) / rb2)
-    rho1_lo, rho2_lo = max(rho1_lo, 1e-6), max(rho2_lo, 1e-6)
-    grid_p = np.linspace(rho1_lo, rho1_hi, n_grid)
-    grid_g = np.linspace(rho2_lo, rho2_hi, n_grid)
-    h_q = None if crack is None else (crack_tip_height(gear, crack, tooth_model),
-                                      root_half_thickness(gear, crack.member, tooth_model))
-    comp_p = gauss_components(gear, geom, "pinion", grid_p, tooth_model,
-                               crack_heights=h_q if crack is not None and crack.member == "pinion" else None)
-    comp_g = gauss_components(gear, geom, "gear", grid_g, tooth_model,
-                               crack_heights=h_q if crack is not None and crack.member == "gear" else None)
-
-    def combined(comp):
-        idx = {name: i for i, name in enumerate(COMPONENTS)}
-        cos2_row = comp[idx["shear"]] + comp[idx["axial"]]
-        if tooth_torsion:
-            cos2_row = cos2_row + comp[idx["torsion"]]
-        return np.array([comp[idx["bending"]] + comp[idx["fillet"]],
-                         comp[idx["bending_sigma1"]], comp[idx["bending_sigma2"]], cos2_row])
-
-    header = TABLE_HEADER.pack(
-        magic=_MAGIC, n_lo=n_lo, n_hi=n_hi, center_distance=a, base_radius_sum=rbs,
-        pressure_angle=alpha_ref, base_radius_pinion=rb1, base_radius_gear=rb2,
-        rho1_max=rho1_max, rho2_max=rho2_max, rho1_start=rho1_start0,
-        pitch_angle=theta_p, hertz_compliance=1.0 / hertz_stiffness(gear),
-        delta_a_max=delta_a_max,
-        n_pinion=n_grid, roll_min_pinion=grid_p[0],
-        inv_step_pinion=(n_grid - 1) / (grid_p[-1] - grid_p[0]), offset_pinion=_HEADER_SIZE,
-        n_gear=n_grid, roll_min_gear=grid_g[0],
-        inv_step_gear=(n_grid - 1) / (grid_g[-1] - grid_g[0]),
-        offset_gear=_HEADER_SIZE + 4 * n_grid, reserved=(0.0, 0.0),
-    )
-    data = np.concatenate([header, combined(comp_p).ravel(), combined(comp_g).ravel()])
-
-    eps = (rho1_max - rho1_start0) / theta_p
-    jumps = np.unique(np.array([0.0, eps - math.floor(eps)]))
-    for arr in (grid_p, grid_g, comp_p, comp_g, jumps, data):
-        arr.setflags(write=False)
-    return MeshStiffnessTable(
-        gear=gear, geometry=geom, delta_a_max=float(delta_a_max), tooth_model=tooth_model,
-        tooth_torsion=bool(tooth_torsion),
-        hertz_compliance=float(header[_H_INVKH]), roll_pinion=grid_p, roll_gear=grid_g,
-        components_pinion=comp_p, components_gear=comp_g, pair_index_min=n_lo,
-        pair_index_max=n_hi, nominal_jump_phases=jumps,
-        interpolation_error_bound=_interpolation_error_bound(
-            combined(comp_p), combined(comp_g), float(header[_H_INVKH])),
-        _data=data)
-
-
-def _interpolation_error_bound(tab_p, tab_g, inv_kh, theta_max=0.1):
-    """A-priori bound on the relative interpolation error of k from the grid [-].
-
-    The error of 4-point Lagrange interpolation on a uniform grid is
-    |f^(4)| h^4 |(u+1) u (u-1) (u-2)| / 24 <= |f^(4)| h^4 / 24 on every interval (including
-    the off-centre end intervals), and h^4 f^(4) is estimated by the fourth differences of
-    the tabulated rows. The rows are weighted as in the kernel for |theta| <= theta_max
-    (sigma <= 2 sin^2(theta_max / 2)); the compliance errors of both teeth are added and
-    divided by the smallest pair compliance, which bounds the relative error of every
-    k_pair and hence of their sum k.
-    """
-    sigma = 2.0 * math.sin(0.5 * theta_max) ** 2
-    weights = np.array([1.0, sigma, sigma * sigma, 1.0])
-
-    def member_error(tab):
-        d4 = np.abs(np.diff(tab, n=4, axis=1)).max(axis=1)
-        return float(np.dot(weights, d4)) / 24.0
-
-    smallest = (inv_kh + float(np.min(tab_p[0] + (1.0 - sigma) ** 2 * tab_p[3]))
-                + float(np.min(tab_g[0] + (1.0 - sigma) ** 2 * tab_g[3])))
-    return (member_error(tab_p) + member_error(tab_g)) / smallest
-
-
-# Closing note (issue 23): over 600 lines, one job: the table's packed format is read by the
-# kernels above and written by the build here (header offsets, grids, pair range), so format,
-# kernels and build stay together; the physics they tabulate is physics/mesh_stiffness.py.

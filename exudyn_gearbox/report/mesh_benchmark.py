@@ -36,7 +36,7 @@ from exudyn_gearbox.parameters import load_parameters
 from exudyn_gearbox.parameters.core import GearParams
 from exudyn_gearbox.physics.gear_geometry import GearPairGeometry
 from exudyn_gearbox.physics.mesh_stiffness import hertz_stiffness
-from exudyn_gearbox.physics.mesh_table import build_mesh_stiffness_table
+from exudyn_gearbox.physics.mesh_table_build import build_mesh_stiffness_table
 
 __all__ = [
     "ROSS_REFERENCE_FILE",

@@ -15,7 +15,7 @@ import pytest
 from exudyn_gearbox import derived_cache
 from exudyn_gearbox.model.system import build_system
 from exudyn_gearbox.parameters import load_parameters, load_run, override_parameters
-from exudyn_gearbox.physics.mesh_table import build_mesh_stiffness_table
+from exudyn_gearbox.physics.mesh_table_build import build_mesh_stiffness_table
 from exudyn_gearbox.backends import numpy_backend
 from exudyn_gearbox.simulation import with_overrides
 

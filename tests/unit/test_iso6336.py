@@ -9,7 +9,7 @@ import pytest
 
 from exudyn_gearbox.parameters import load_parameters
 from exudyn_gearbox.physics.iso6336 import iso6336_stiffness
-from exudyn_gearbox.physics.mesh_table import build_mesh_stiffness_table
+from exudyn_gearbox.physics.mesh_table_build import build_mesh_stiffness_table
 
 # the figures below are for the printed (base-circle) tooth
 GEAR = load_parameters("default").gear

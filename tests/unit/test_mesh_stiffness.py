@@ -14,6 +14,7 @@ from scipy import integrate, optimize
 from exudyn_gearbox.parameters import load_parameters
 from exudyn_gearbox.physics import mesh_stiffness as ms
 from exudyn_gearbox.physics import mesh_table as mt
+from exudyn_gearbox.physics import mesh_table_build as mtb
 from exudyn_gearbox.physics.gear_geometry import GearPairGeometry
 
 # the figures below are for the printed (base-circle) tooth
@@ -27,7 +28,7 @@ THETA_P = 2.0 * math.pi / GEAR.teeth_pinion
 
 @pytest.fixture(scope="module")
 def table():
-    return mt.build_mesh_stiffness_table(GEAR, **MODEL)
+    return mtb.build_mesh_stiffness_table(GEAR, **MODEL)
 
 
 def _member(member):
@@ -176,7 +177,7 @@ def test_tooth_torsion_share(table):
     """k_tau does not vanish at theta = 0; it lowers the nominal mean k by about 3 %."""
     c = ms.tooth_compliances(GEAR, "pinion", 0.4, 0.0, tooth_model="base")
     assert c["torsion"] > 0
-    without = mt.build_mesh_stiffness_table(GEAR, tooth_model="base", tooth_torsion=False)
+    without = mtb.build_mesh_stiffness_table(GEAR, tooth_model="base", tooth_torsion=False)
     ratio = table.nominal_summary()["mean_n_per_m"] / without.nominal_summary()["mean_n_per_m"]
     assert 0.95 < ratio < 0.99
 
@@ -190,7 +191,7 @@ def test_root_model_moves_the_clamp():
         base = ms.tooth_compliances(GEAR, member, roll, tooth_model="base")["bending"]
         root = ms.tooth_compliances(GEAR, member, roll, tooth_model="root")["bending"]
         assert (root < base) == stiffer
-    t_root = mt.build_mesh_stiffness_table(GEAR, tooth_model="root", tooth_torsion=MODEL["tooth_torsion"])
+    t_root = mtb.build_mesh_stiffness_table(GEAR, tooth_model="root", tooth_torsion=MODEL["tooth_torsion"])
     k_dir = ms.mesh_stiffness_direct(GEAR, 0.37, 3e-5, 1e-3, tooth_model="root", tooth_torsion=MODEL["tooth_torsion"])
     assert t_root.stiffness(0.37, 3e-5, 1e-3) == pytest.approx(k_dir, rel=1e-7)
 
@@ -331,7 +332,7 @@ def test_table_refinement_is_fourth_order(direct_reference):
     phase, da, theta, ref = direct_reference
     errs = []
     for n in (65, 129):
-        t = mt.build_mesh_stiffness_table(GEAR, n_grid=n, **MODEL)
+        t = mtb.build_mesh_stiffness_table(GEAR, n_grid=n, **MODEL)
         err = np.max(np.abs(t.stiffness(phase, da, theta) / ref - 1.0))
         assert err < t.interpolation_error_bound
         errs.append(err)
@@ -359,9 +360,9 @@ def test_decoupled_baseline_is_the_same_function(table):
 def test_build_is_fast_and_cached():
     gear = replace(GEAR, face_width=25e-3)
     t0 = time.perf_counter()
-    t1 = mt.build_mesh_stiffness_table(gear, **MODEL)
+    t1 = mtb.build_mesh_stiffness_table(gear, **MODEL)
     assert time.perf_counter() - t0 < 2.0
-    assert mt.build_mesh_stiffness_table(gear, **MODEL) is t1
+    assert mtb.build_mesh_stiffness_table(gear, **MODEL) is t1
     with pytest.raises(ValueError):
         t1.roll_pinion[0] = 0.0                  # cached arrays are read-only
 

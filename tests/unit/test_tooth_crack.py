@@ -20,7 +20,7 @@ from exudyn_gearbox.parameters.core import ToothCrack
 from exudyn_gearbox.physics import tooth_crack as tc
 from exudyn_gearbox.physics.gear_geometry import GearPairGeometry
 from exudyn_gearbox.physics.mesh_stiffness import gauss_components, tooth_compliances
-from exudyn_gearbox.physics.mesh_table import build_mesh_stiffness_table, compute_mesh_stiffness_table
+from exudyn_gearbox.physics.mesh_table_build import build_mesh_stiffness_table, compute_mesh_stiffness_table
 from exudyn_gearbox.simulation import with_overrides
 
 BASE = load_parameters("default")
