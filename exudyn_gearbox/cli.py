@@ -491,23 +491,17 @@ def _add_modes(sub) -> None:
 
 
 def cmd_warmup(args) -> int:
-    from exudyn_gearbox.warmup import warm_up
+    from exudyn_gearbox.warmup import warmup_lines, warmup_report
 
     def say(label, k, count):
         if not args.quiet:
             print(f"warmup [{k + 1}/{count}] {label}", file=sys.stderr, flush=True)
 
-    entries = warm_up(progress=say)
-    data = {"entries": [e.to_json() for e in entries], "compile_time_s": sum(e.compile_s for e in entries),
-            "compilations": sum(e.compilations for e in entries), "wall_time_s": sum(e.wall_s for e in entries)}
+    data = warmup_report(prune_after=args.prune, progress=say)
     if args.json:
         _print_json(data)
-        return 0
-    for e in entries:
-        what = f"{e.compilations} compiled" if e.compilations else "all loaded from the cache"
-        print(f"{e.label:<28} {e.compile_s:7.2f} s in numba ({what}), {e.wall_s:7.2f} s in all")
-    print(f"warmed {len(entries)} models in {data['wall_time_s']:.1f} s, of which {data['compile_time_s']:.1f} s "
-          f"compiling or loading compiled code ({data['compilations']} compilations)")
+    else:
+        print("\n".join(warmup_lines(data)))
     return 0
 
 
@@ -515,6 +509,9 @@ def _add_warmup(sub) -> None:
     p = sub.add_parser("warmup", help="compile the model's kernels into the cache ahead of use")
     p.add_argument("--json", action="store_true", help="print the times as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.add_argument("--prune", action="store_true",
+                   help="then remove every compiled-cache file these kernels do not use (older versions, "
+                        "moved functions, your own force terms' modules: they recompile when next used)")
     p.set_defaults(func=cmd_warmup)
 
 

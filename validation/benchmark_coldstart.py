@@ -29,20 +29,25 @@ import time
 from pathlib import Path
 
 from exudyn_gearbox.files import write_text_atomically
+from exudyn_gearbox.warmup import WARMUP_SETS
 
+def _assignments(overrides: dict) -> list[str]:
+    """``--set`` strings of a dict of overrides (TOML spelling of booleans)."""
+    def text(value):
+        return str(value).lower() if isinstance(value, bool) else str(value) if isinstance(value, str) else repr(value)
+    return [f"{path}={text(value)}" for path, value in overrides.items()]
+
+
+_SLIP = dict(next(o for label, _, o in WARMUP_SETS if label == "cage slip"))
 ENTRIES = (
-    ("default (cold)", "default", []),
-    ("flexible", "flexible", []),
-    ("outer-race spall", "default", ["bearings.1.defect.location=outer", "bearings.1.defect.angle_deg=0",
-                                     "bearings.1.defect.width=1e-3", "bearings.1.defect.depth=5e-6",
-                                     "bearings.1.defect.profile=rectangular"]),
-    ("cracked tooth", "default", ["gear.crack.member=pinion", "gear.crack.tooth=0", "gear.crack.depth=1e-3",
-                                  "gear.crack.angle_deg=45"]),
-    ("ISO grade 6 with backlash", "default", ["gear.backlash=1.33e-4", "gear.errors.iso1328_grade=6"]),
-    ("cage slip at 30 Hz", "default", ["bearings.1.cage_slip=0.01"]),
-    ("cage slip at 40 Hz", "default", ["bearings.1.cage_slip=0.01", "operating.input_speed=40"]),
-    ("default (warm)", "default", []),
+    (("default (cold)", "default", []),)
+    + tuple((label, name, _assignments(o)) for label, name, o in WARMUP_SETS if label != "default")
+    + (("cage slip at 40 Hz", "default", _assignments({**_SLIP, "operating.input_speed": 40.0})),
+       ("default (warm)", "default", []))
 )
+"""The README's first command on each model of :data:`exudyn_gearbox.warmup.WARMUP_SETS` (the
+cold default first), then cage slip at another speed (another slip-table length), then the
+default again, warm."""
 
 
 def _run(params: str, sets: list[str], t_end: float, env: dict) -> dict:

@@ -112,29 +112,37 @@ def warm_cache(spec, case=None) -> float:
 
 
 def pack_cache() -> tuple[bytes, dict[str, str]]:
-    """The package's compiled-code cache as a gzipped tar, and the SHA-256 of each file in it
-    (path relative to the cache folder -> hex digest), computed here while packing.
+    """The compiled code this process uses (:func:`~exudyn_gearbox._compiled.used_cache_files`:
+    after :func:`warm_cache`, every kernel of the sweep) as a gzipped tar, and the SHA-256 of
+    each file in it (path relative to the cache folder -> hex digest), computed here while
+    packing. Entries of other versions or of functions whose source moved stay behind.
 
-    The folder is checked first (:func:`~exudyn_gearbox.cache_folders.check_trusted`): a cache
+    Each folder is checked first (:func:`~exudyn_gearbox.cache_folders.check_trusted`): a cache
     that others could have written is refused, not shipped."""
-    from exudyn_gearbox._compiled import cache_root
+    from exudyn_gearbox._compiled import cache_root, used_cache_files
     from exudyn_gearbox.cache_folders import check_trusted
 
     buf = io.BytesIO()
     digests: dict[str, str] = {}
     root = cache_root()
+    checked: set = set()
     with tarfile.open(fileobj=buf, mode="w:gz") as tar:
-        if root.is_dir():
-            for path in [root] + sorted(root.rglob("*")):
-                if path.is_dir() and not path.is_symlink():
-                    check_trusted(path, entries=True)  # the folder and what is in it, as the locator does
-                if path.is_file():
-                    data = path.read_bytes()
-                    name = path.relative_to(root).as_posix()
-                    digests[name] = hashlib.sha256(data).hexdigest()
-                    info = tarfile.TarInfo(name)
-                    info.size, info.mode = len(data), 0o600
-                    tar.addfile(info, io.BytesIO(data))
+        for path in used_cache_files():
+            if not path.is_file() or path.is_symlink() or not path.is_relative_to(root):
+                continue
+            folders = [root]
+            for part in path.relative_to(root).parts[:-1]:
+                folders.append(folders[-1] / part)
+            for folder in folders:
+                if folder not in checked:
+                    check_trusted(folder, entries=True)  # the folder and what is in it, as the locator does
+                    checked.add(folder)
+            data = path.read_bytes()
+            name = path.relative_to(root).as_posix()
+            digests[name] = hashlib.sha256(data).hexdigest()
+            info = tarfile.TarInfo(name)
+            info.size, info.mode = len(data), 0o600
+            tar.addfile(info, io.BytesIO(data))
     return buf.getvalue(), digests
 
 

@@ -163,6 +163,8 @@ def test_pack_and_install_round_trip(tmp_path, monkeypatch):
     monkeypatch.setenv("EXUDYN_GEARBOX_CACHE_DIR", str(tmp_path / "client"))
     root = private_folder(_compiled.cache_root() / "sub")
     (root / "f.nbi").write_bytes(b"index")
+    (root / "stale.nbi").write_bytes(b"old")  # not used by this process: stays behind
+    _compiled.note_used_file(root / "f.nbi")
     blob, digests = pack_cache()
     assert digests == {"sub/f.nbi": hashlib.sha256(b"index").hexdigest()}
     monkeypatch.setenv("EXUDYN_GEARBOX_CACHE_DIR", str(tmp_path / "worker"))
@@ -221,6 +223,7 @@ def test_a_cache_written_under_umask_002_is_packed(tmp_path, monkeypatch):
     entry = root / "f.nbc"
     entry.write_bytes(b"data")
     entry.chmod(0o664)
+    _compiled.note_used_file(entry)
     _, digests = pack_cache()
     assert list(digests) == ["sub/f.nbc"]
     (root.parent).chmod(0o775)  # a folder others can write: refused
@@ -265,3 +268,24 @@ def test_prune_keeps_what_the_process_uses_and_removes_the_rest(tmp_path):
     again = subprocess.run([sys.executable, "-c", PRUNE, "keep"], env=env, capture_output=True, text=True)
     assert again.returncode == 0, again.stderr
     assert again.stdout.split()[0] == "0"  # nothing compiled: the used entries survived
+
+
+@pytest.mark.slow
+def test_warmup_then_prune_leaves_what_every_built_in_run_needs(tmp_path):
+    """After `warmup --prune` in an empty cache, runs of the built-in kinds on both backends and
+    with rk4-aligned compile nothing (slow: compiles every kernel, about 40 s)."""
+    env = dict(os.environ, EXUDYN_GEARBOX_CACHE_DIR=str(tmp_path / "cache"))
+    cli = [sys.executable, "-m", "exudyn_gearbox.cli"]
+    warm = subprocess.run(cli + ["warmup", "--prune", "--json", "--quiet"], env=env, capture_output=True, text=True)
+    assert warm.returncode == 0, warm.stderr
+    import json
+
+    assert json.loads(warm.stdout)["compilations"] > 0
+    for extra in ([], ["--backend", "exudyn"], ["--set", "gear.contact_loss=true", "--method", "rk4-aligned"],
+                  ["--params", "flexible"]):
+        run = subprocess.run(cli + ["simulate", "--t-end", "0.01", "--json", "--quiet", *extra], env=env,
+                             capture_output=True, text=True)
+        assert run.returncode == 0, run.stderr
+        # compile_time_s counts loading from the cache too (about 1 s); compiling these kernels
+        # takes over 10 s on any machine
+        assert json.loads(run.stdout)["compile_time_s"] < 5.0, extra
