@@ -367,7 +367,9 @@ class MeshStiffnessTable:
 
     # ----------------------------------------------------------------- evaluation
     # Both evaluations loop over the compiled scalar kernels (one implementation of the
-    # interpolation and contact geometry); mesh_stiffness_direct is the reference.
+    # interpolation and contact geometry); mesh_stiffness_direct is the reference. They pass a
+    # writable copy of the (read-only, cached) data: numba compiles every kernel once more for
+    # a read-only array type, and the force terms read writable ones (about 2 s of a first run).
     def stiffness(self, phase, delta_a=0.0, theta=0.0) -> np.ndarray:
         """Mesh stiffness k(phase, Delta a, theta) [N/m], vectorised with broadcasting.
 
@@ -387,7 +389,7 @@ class MeshStiffnessTable:
             with mask = -1 at every point.
         """
         (p, da, th), shape = _flat_broadcast(phase, delta_a, theta)
-        return _stiffness_many(p, da, th, self._data).reshape(shape)
+        return _stiffness_many(p, da, th, self.kernel_data()).reshape(shape)
 
     def contact_pairs(self, phase, delta_a=0.0) -> np.ndarray:
         """Number of tooth pairs in contact at (phase, Delta a) [-], vectorised.
@@ -399,7 +401,7 @@ class MeshStiffnessTable:
             |Delta a| > ``delta_a_max``.
         """
         (p, da), shape = _flat_broadcast(phase, delta_a)
-        return _pairs_many(p, da, self._data).reshape(shape)
+        return _pairs_many(p, da, self.kernel_data()).reshape(shape)
 
     def pairs(self, phase: float, delta_a: float = 0.0, theta: float = 0.0):
         """The tooth pairs in contact at one point and their stiffnesses.
@@ -410,7 +412,7 @@ class MeshStiffnessTable:
             Pair indices n (pair n at phase p rolls at rho_1,min(0) + (p + n) 2 pi / z1) and
             k_pair [N/m]; their sum is :meth:`stiffness`. Empty beyond ``delta_a_max``.
         """
-        return _pairs_at(float(phase), float(delta_a), float(theta), self._data)
+        return _pairs_at(float(phase), float(delta_a), float(theta), self.kernel_data())
 
     def kernel_data(self) -> np.ndarray:
         """Everything :func:`mesh_stiffness_kernel` needs, as one contiguous float64 array.
@@ -426,7 +428,7 @@ class MeshStiffnessTable:
 
     def nominal_summary_tuple(self) -> tuple[float, float, float]:
         """(mean, min, max) of :meth:`nominal_summary` [N/m]."""
-        return self._nominal or _nominal_summary(self._data)
+        return self._nominal or _nominal_summary(self.kernel_data())
 
     def nominal_summary(self) -> dict:
         """Mean, minimum and maximum of k over one mesh period at Delta a = theta = 0.
