@@ -516,7 +516,7 @@ def _add_warmup(sub) -> None:
 
 
 COMPILE_NOTICE = ("note: compiling the model's numba kernels, once per installation (and once for each new kind of "
-                  "force term of your own): about 1 min on a 2-core machine; later runs load them from the cache "
+                  "force term of your own): about 20 s on a 2-core machine; later runs load them from the cache "
                   "and start in seconds")
 
 
