@@ -353,12 +353,13 @@ def json_default(obj):
     return str(obj)
 
 
-def package_versions() -> dict:
-    """Versions of Python and the packages that decide the numbers."""
+def package_versions(extra: tuple[str, ...] = ()) -> dict:
+    """Versions of Python and the packages that decide the numbers, and of the ``extra`` ones
+    (None for a package not installed)."""
     from importlib.metadata import PackageNotFoundError, version
 
     out = {"python": platform.python_version()}
-    for name in ("exudyn_gearbox", "numpy", "scipy", "numba", "exudyn"):
+    for name in ("exudyn_gearbox", "numpy", "scipy", "numba", "exudyn") + tuple(extra):
         try:
             out[name] = version(name)
         except PackageNotFoundError:

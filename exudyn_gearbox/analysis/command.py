@@ -34,21 +34,7 @@ def analyze_file(run, channel: str, envelope: str | None = None, transient: floa
     for option, value in (("--reference", reference), ("--max-order", max_order)):
         if value is not None:
             raise ParameterError(f"{option} belongs to the order spectrum: give --orders too")
-    run = Path(run)
-    if run.suffix != ".npz":
-        raise GearboxError(f"{str(run)!r}: analyze reads .npz results (simulate --out RUN.npz)")
-    band = None
-    if envelope is not None:
-        try:
-            band = parse_band(envelope)
-        except ValueError as exc:
-            raise GearboxError(f"--envelope {exc}") from None
-    if plot:
-        from exudyn_gearbox.files import check_output_file
-
-        plot = check_output_file(plot, force, (".png", ".pdf", ".svg"), option="--plot")
-    else:
-        plot = None
+    run, band, plot = _file_inputs(run, envelope, plot, force)
     result = SimulationResult.load(run)  # checked there: a file no analysis can use is refused
     if channel not in result.channels:
         near = nearest_names(channel, result.channels, cutoff=0.0)
@@ -77,6 +63,26 @@ def analyze_file(run, channel: str, envelope: str | None = None, transient: floa
     return data
 
 
+def _file_inputs(run, envelope: str | None, plot, force: bool):
+    """(result path, envelope band or None, checked figure path or None) of an analysis of a
+    saved result: the file must be a ``.npz``, the band ``"LOW-HIGH"`` or ``"auto"``, the figure
+    a new ``.png``/``.pdf``/``.svg`` (or ``force``). One-line :class:`ParameterError` otherwise."""
+    run = Path(run)
+    if run.suffix != ".npz":
+        raise ParameterError(f"{str(run)!r}: analyze reads .npz results (simulate --out RUN.npz)")
+    band = None
+    if envelope is not None:
+        try:
+            band = parse_band(envelope)
+        except ValueError as exc:
+            raise ParameterError(f"--envelope {exc}") from None
+    if plot:
+        from exudyn_gearbox.files import check_output_file
+
+        plot = check_output_file(plot, force, (".png", ".pdf", ".svg"), option="--plot")
+    return run, band, plot or None
+
+
 def orders_file(run, channel: str, reference: str | None = None, max_order: float | None = None,
                 envelope: str | None = None, transient: float | None = None, plot=None, force: bool = False) -> dict:
     """The order spectrum of ``channel`` of the saved result ``run`` (``.npz``) against the angle
@@ -89,22 +95,10 @@ def orders_file(run, channel: str, reference: str | None = None, max_order: floa
     from exudyn_gearbox.analysis.orders import track_orders
     from exudyn_gearbox.results import SimulationResult
 
-    run = Path(run)
-    if run.suffix != ".npz":
-        raise ParameterError(f"{str(run)!r}: analyze reads .npz results (simulate --out RUN.npz)")
-    band = None
-    if envelope is not None:
-        try:
-            band = parse_band(envelope)
-        except ValueError as exc:
-            raise ParameterError(f"--envelope {exc}") from None
-        if band == "auto":
-            raise ParameterError("--envelope auto with --orders: give the band as LOW-HIGH [Hz] (e.g. the one "
-                                 "analyze --envelope auto chose)")
-    if plot:
-        from exudyn_gearbox.files import check_output_file
-
-        plot = check_output_file(plot, force, (".png", ".pdf", ".svg"), option="--plot")
+    run, band, plot = _file_inputs(run, envelope, plot, force)
+    if band == "auto":
+        raise ParameterError("--envelope auto with --orders: give the band as LOW-HIGH [Hz] (e.g. the one "
+                             "analyze --envelope auto chose)")
     result = SimulationResult.load(run)
     if result.time.size < MIN_SAMPLES:
         raise ParameterError(f"{str(run)!r} holds only {result.time.size} samples")

@@ -62,17 +62,9 @@ STATUSES = ("complete", "failed", "pending")
 
 def dependency_versions() -> dict:
     """The package's versions (:func:`package_versions`) plus dask, distributed, xarray, zarr, pandas."""
-    from importlib.metadata import PackageNotFoundError, version
-
     from exudyn_gearbox.results import package_versions
 
-    out = package_versions()
-    for name in ("dask", "distributed", "xarray", "zarr", "pandas"):
-        try:
-            out[name] = version(name)
-        except PackageNotFoundError:
-            out[name] = None
-    return out
+    return package_versions(("dask", "distributed", "xarray", "zarr", "pandas"))
 
 
 def read_journal(path: Path, n_cases: int | None = None, warn=None) -> dict[int, dict]:
