@@ -228,26 +228,6 @@ def store_sample(store, q, v, acc, aux, q_sel, v_sel, a_sel, aux_sel, out_q, out
         out_aux[k, store] = aux[aux_sel[k]]
 
 
-def step_start(t, step, store, q, v, lin, data, idx, mask, acc, aux, store_every,
-               q_sel, v_sel, a_sel, aux_sel, out_q, out_v, out_a, out_aux):
-    """The acceleration at the start of a step (into ``acc``, ``aux``), stored when the step is
-    a stored one; returns the next storage column."""
-    acceleration(t, q, v, lin, data, idx, mask, acc, aux)
-    if step % store_every == 0:
-        store_sample(store, q, v, acc, aux, q_sel, v_sel, a_sel, aux_sel, out_q, out_v, out_a, out_aux)
-        store += 1
-    return store
-
-
-def first_diverged(q, v, limits):
-    """(status, DOF) of the first coordinate that fails :func:`state_status`; (0, -1) if none."""
-    for i in range(q.shape[0]):
-        status = state_status(q[i], v[i], limits[i])
-        if status != 0:
-            return status, i
-    return 0, -1
-
-
 def rk4_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, limits, store_every,
               q_sel, v_sel, a_sel, aux_sel, out_q, out_v, out_a, out_aux, store0):
     """Advance n_steps of the classical RK4 from step index n0 (time t0 + n0 dt); store every
@@ -260,6 +240,10 @@ def rk4_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, limits, store_every,
     of the contact-set and event kernels (a first run compiles about a third less).
 
     Returns (status, step, dof): status 0 ok, 1 non-finite, 2 out of range.
+
+    The step start and the divergence test are written out here and in
+    :func:`rk4_aligned_chunk`, not shared as inlined templates: that cost the loop 4.5 %
+    (measured in one process, 2026-12-24).
     """
     n = q.shape[0]
     acc = np.empty(n)
@@ -270,12 +254,15 @@ def rk4_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, limits, store_every,
     for s in range(n_steps):
         step = n0 + s
         t = t0 + step * dt
-        store = step_start(t, step, store, q, v, lin, data, idx, unmasked, acc, aux, store_every,
-                           q_sel, v_sel, a_sel, aux_sel, out_q, out_v, out_a, out_aux)
+        acceleration(t, q, v, lin, data, idx, unmasked, acc, aux)
+        if step % store_every == 0:
+            store_sample(store, q, v, acc, aux, q_sel, v_sel, a_sel, aux_sel, out_q, out_v, out_a, out_aux)
+            store += 1
         rk4_substep(t, dt, q, v, lin, data, idx, unmasked, acc, aux, work)
-        status, dof = first_diverged(q, v, limits)
-        if status != 0:
-            return status, step + 1, dof
+        for i in range(n):
+            status = state_status(q[i], v[i], limits[i])
+            if status != 0:
+                return status, step + 1, i
     return 0, n0 + n_steps, -1
 
 
@@ -305,8 +292,10 @@ def rk4_aligned_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, limits, store_e
     for s in range(n_steps):
         step = n0 + s
         t = t0 + step * dt
-        store = step_start(t, step, store, q, v, lin, data, idx, unmasked, acc, aux, store_every,
-                           q_sel, v_sel, a_sel, aux_sel, out_q, out_v, out_a, out_aux)
+        acceleration(t, q, v, lin, data, idx, unmasked, acc, aux)
+        if step % store_every == 0:
+            store_sample(store, q, v, acc, aux, q_sel, v_sel, a_sel, aux_sel, out_q, out_v, out_a, out_aux)
+            store += 1
         # One call site of rk4_substep for the sub-steps and the event search (it is inlined:
         # one copy).
         ta = t
@@ -364,9 +353,10 @@ def rk4_aligned_chunk(t0, dt, n0, n_steps, q, v, lin, data, idx, limits, store_e
             ta = tb
             if not ta < t_step_end:
                 break
-        status, dof = first_diverged(q, v, limits)
-        if status != 0:
-            return status, step + 1, dof
+        for i in range(n):
+            status = state_status(q[i], v[i], limits[i])
+            if status != 0:
+                return status, step + 1, i
     return 0, n0 + n_steps, -1
 
 
@@ -437,11 +427,10 @@ def exudyn_force(t, q, v, buf, ints):
 
 
 TEMPLATES = (stage_acceleration, acceleration, next_contact_change, rk4_substep, state_status, zone_bits,
-             store_sample, step_start, first_diverged, rk4_chunk, rk4_aligned_chunk, aux_history, exudyn_force)
+             store_sample, rk4_chunk, rk4_aligned_chunk, aux_history, exudyn_force)
 """Functions compiled in each generated kernel module, in this order."""
 
-INLINED = ("stage_acceleration", "rk4_substep", "state_status", "zone_bits", "store_sample", "step_start",
-           "first_diverged")
+INLINED = ("stage_acceleration", "rk4_substep", "state_status", "zone_bits", "store_sample")
 """Templates compiled with numba's ``inline="always"``: inlined into their callers at numba's
 level, so that an RK4 step is mostly one function. A call of a compiled function costs an NRT
 reference-count increment and decrement of most of its array arguments (with the 16 arrays of
