@@ -19,6 +19,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
+import exudyn_gearbox  # noqa: E402
 from exudyn_gearbox import analysis, outputs, plotting  # noqa: E402
 from exudyn_gearbox.model.divergence import diverged  # noqa: E402
 from exudyn_gearbox.parameters import load_parameters  # noqa: E402
@@ -145,3 +146,12 @@ def test_rigid_and_beam_spectra_are_drawn_on_separate_axes(monkeypatch, tmp_path
     assert sorted(drawn) == sorted(runs)
     for ax_rigid, ax_beam in zip(axes[0::2], axes[1::2]):  # one scale per row, so the levels compare
         assert ax_rigid.get_ylim() == ax_beam.get_ylim()
+
+
+def test_no_module_of_the_package_is_over_600_lines():
+    """Issue 23: one job per module; a module that grows past 600 lines is split (or listed
+    here with the reason)."""
+    root = Path(exudyn_gearbox.__file__).resolve().parent
+    long = {str(p.relative_to(root)): n for p in root.rglob("*.py")
+            if (n := len(p.read_text(encoding="utf-8").splitlines())) > 600}
+    assert not long, long
