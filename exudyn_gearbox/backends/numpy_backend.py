@@ -84,6 +84,9 @@ def simulate(system, settings, progress=None, outputs: OutputSpec | None = None,
             raise ParameterError("give store_every or outputs.sample_rate, not both")
         outputs = OutputSpec(None if outputs is None else outputs.channels,
                              1.0 / (store_every * settings.dt))
+    refusal = getattr(system, "aligned_refusal", None)
+    if settings.method == "rk4-aligned" and refusal:
+        raise ParameterError(refusal)
     resolved = resolve(outputs, system, settings)
     if engine not in ("numba", "python"):
         raise ParameterError(f"engine = {engine!r}: must be 'numba' or 'python'")
@@ -103,10 +106,16 @@ def simulate(system, settings, progress=None, outputs: OutputSpec | None = None,
     wall = _time.perf_counter() - start
     compile_time = compile_seconds() - compiled_before
     meta = {"backend": NAME, "engine": engine, "solver": settings.method, "dt_s": settings.dt,
-            "t_end_s": settings.t_end, "coupling": system.params.options.coupling, "wall_time_s": wall,
+            "t_end_s": settings.t_end, "coupling": _coupling(system), "wall_time_s": wall,
             "compile_time_s": compile_time, "loop_time_s": wall - compile_time}
     meta.update(info)
     return make_result(system, t, rows, resolved, meta)
+
+
+def _coupling(system) -> str:
+    """``solver.coupling`` of the system's physics (a gear train holds it itself)."""
+    options = getattr(system.params, "options", None)
+    return system.params.coupling if options is None else options.coupling
 
 
 PROGRESS_STEP_ADAPTIVE = 1e-3

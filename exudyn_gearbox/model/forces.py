@@ -20,6 +20,10 @@ Mesh force (Eq. 22, energy-consistent signs, ``docs/model.md``)::
     F_M   = k_t(phase, Delta a, theta) delta + c_t d(delta)/dt
     generalised forces: th_pin -R_pin F_M, th_ge +R_ge F_M, y_pin +F_M, y_ge -F_M
 
+(the line of action d = (0, 1), the paper's y; a gear train's mesh may have any in-plane d,
+header ``loa_x``, ``loa_y``: -y_pin + y_ge becomes -d . u_pin + d . u_ge, and the forces
++F_M d on the pinion, -F_M d on the gear, through the DOFs x_pin, x_ge at :data:`MESH_X_DOFS`).
+
 with (Delta a, theta) from the support DOFs of the two shafts (:func:`coupling_kernel`).
 Bearing j (Eq. 2-5): F_xj, F_yj from ``bearing_force_rotating(x_sj - x_pj, y_sj - y_pj, ...)``
 act as -F on the inner ring and +F on the outer ring.
@@ -134,6 +138,8 @@ MESH_HEADER = (
     ("crack_offset", 1),       # offset of the cracked-tooth table from the term's start; 0: none
     ("crack_teeth", 1),        # tooth count of the gear with the cracked tooth [-]
     ("crack_tooth", 1),        # index of the cracked tooth [-]
+    ("loa_x", 1),              # d = (d_x, d_y): the line of action, the direction of the force
+    ("loa_y", 1),              # on the pinion; (0, 1): the paper's y (gear trains: any in-plane d)
 )
 MESH_AUX = ("delta_a", "misalignment", "mesh_stiffness", "mesh_force", "mesh_phase",
             "mesh_deflection", "mesh_contact")
@@ -196,7 +202,13 @@ _M_PB = _MESH.offset("base_pitch")
 _M_CRACK = _MESH.offset("crack_offset")
 _M_CRACK_Z = _MESH.offset("crack_teeth")
 _M_CRACK_TOOTH = _MESH.offset("crack_tooth")
+_M_LOAX = _MESH.offset("loa_x")
+_M_LOAY = _MESH.offset("loa_y")
 _M_TABLE = _MESH.offset("table")
+
+#: Index (from the term's i0) of the pinion's and the gear's x DOF: after th_pin, th_ge, y_pin,
+#: y_ge and the eight support DOFs; read only for a line of action off y (``loa_x`` != 0).
+MESH_X_DOFS = 12
 
 
 @njit(inline="always")
@@ -384,8 +396,15 @@ def apply_mesh_force(force, data, d0, idx, i0, out, aux, a0, delta_a, theta, k, 
     y_ge -F_M) and the outputs :data:`MESH_AUX` in their order."""
     out[idx[i0]] -= data[d0 + _M_RPIN] * force
     out[idx[i0 + 1]] += data[d0 + _M_RGE] * force
-    out[idx[i0 + 2]] += force
-    out[idx[i0 + 3]] -= force
+    dx, dy = data[d0 + _M_LOAX], data[d0 + _M_LOAY]
+    if dx == 0.0 and dy == 1.0:  # the paper's line of action y: its expressions, to the bit
+        out[idx[i0 + 2]] += force
+        out[idx[i0 + 3]] -= force
+    else:  # any in-plane line of action d: +F d on the pinion, -F d on the gear
+        out[idx[i0 + 2]] += dy * force
+        out[idx[i0 + 3]] -= dy * force
+        out[idx[i0 + MESH_X_DOFS]] += dx * force
+        out[idx[i0 + MESH_X_DOFS + 1]] -= dx * force
     aux[a0] = delta_a
     aux[a0 + 1] = theta
     aux[a0 + 2] = k
@@ -399,7 +418,8 @@ def apply_mesh_force(force, data, d0, idx, i0, out, aux, a0, delta_a, theta, k, 
 def mesh_deflection(t, q, v, data, d0, idx, i0, e_run, de_run):
     """(delta [m], d delta / dt [m/s]) along the line of action: Eq. 22 with e_t of Eq. 23 and
     the runout's transmission error ``e_run`` (rate ``de_run``), which also shifts e_t with the
-    teeth (as the mesh phase)."""
+    teeth (as the mesh phase). With a line of action d = (``loa_x``, ``loa_y``) other than the
+    paper's y, the translational part is -d . u_pin + d . u_gear (gear trains)."""
     ith_p, ith_g, iy_p, iy_g = idx[i0], idx[i0 + 1], idx[i0 + 2], idx[i0 + 3]
     rp, rg = data[d0 + _M_RPIN], data[d0 + _M_RGE]
     w = 2.0 * math.pi * data[d0 + _M_FM]
@@ -410,8 +430,16 @@ def mesh_deflection(t, q, v, data, d0, idx, i0, e_run, de_run):
         rate += 2.0 * math.pi * de_run / data[d0 + _M_PB]
     e_t = data[d0 + _M_EO] + data[d0 + _M_EM] * math.sin(arg)
     de_t = data[d0 + _M_EM] * rate * math.cos(arg)
-    delta = rp * q[ith_p] - rg * q[ith_g] - q[iy_p] + q[iy_g] - e_t - e_run
-    ddelta = rp * v[ith_p] - rg * v[ith_g] - v[iy_p] + v[iy_g] - de_t - de_run
+    dx, dy = data[d0 + _M_LOAX], data[d0 + _M_LOAY]
+    if dx == 0.0 and dy == 1.0:  # the paper's line of action y: its expressions, to the bit
+        delta = rp * q[ith_p] - rg * q[ith_g] - q[iy_p] + q[iy_g] - e_t - e_run
+        ddelta = rp * v[ith_p] - rg * v[ith_g] - v[iy_p] + v[iy_g] - de_t - de_run
+        return delta, ddelta
+    ix_p, ix_g = idx[i0 + MESH_X_DOFS], idx[i0 + MESH_X_DOFS + 1]
+    delta = (rp * q[ith_p] - rg * q[ith_g] - (dx * q[ix_p] + dy * q[iy_p]) + (dx * q[ix_g] + dy * q[iy_g])
+             - e_t - e_run)
+    ddelta = (rp * v[ith_p] - rg * v[ith_g] - (dx * v[ix_p] + dy * v[iy_p]) + (dx * v[ix_g] + dy * v[iy_g])
+              - de_t - de_run)
     return delta, ddelta
 
 

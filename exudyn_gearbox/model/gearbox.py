@@ -168,10 +168,11 @@ def rigid_shaft(name: str, rotor: str, body: str, bearings, torsional_stiffness:
 
     ``bearings`` is a sequence of (label, BearingParams): the support stiffness and damping of
     each inner ring (``stiffness_inner_x`` ...) are the bearing's parameters. This component
-    is what a flexible-shaft model replaces.
+    is what a flexible-shaft model replaces. ``rotor`` None: no rotor (a gear train's middle
+    shaft), no torsional link.
     """
-    links = [LinearLink(f"k_{rotor}", f"theta_{rotor}", f"theta_{body}", torsional_stiffness,
-                        torsional_damping, "shaft")]
+    links = [] if rotor is None else [LinearLink(f"k_{rotor}", f"theta_{rotor}", f"theta_{body}",
+                                                 torsional_stiffness, torsional_damping, "shaft")]
     for j, b in bearings:
         links.append(LinearLink(f"k_sx{j}", f"x_s{j}", f"x_{body}", b.stiffness_inner_x,
                                 b.damping_inner_x, "shaft"))
@@ -185,7 +186,8 @@ def rigid_shaft(name: str, rotor: str, body: str, bearings, torsional_stiffness:
 
 def gear_mesh(pinion: str, gear: str, pinion_supports, gear_supports, values: dict,
               table_data, mean_stiffness: float, constant: bool = False,
-              pitch_blocks: dict | None = None, crack: dict | None = None) -> Component:
+              pitch_blocks: dict | None = None, crack: dict | None = None, name: str = "mesh",
+              suffix: str = "", contact_set: bool = True) -> Component:
     """The mesh force term between gear bodies ``pinion`` and ``gear`` (DOF labels).
 
     ``pinion_supports`` and ``gear_supports`` are each two (x, y) DOF-name pairs: the shaft
@@ -196,6 +198,10 @@ def gear_mesh(pinion: str, gear: str, pinion_supports, gear_supports, values: di
     block is the one value ``mean_stiffness``; ``pitch_blocks`` the per-tooth errors
     ``pitch_pinion``, ``pitch_gear`` [m] (none: no pitch errors); ``crack`` the cracked tooth's
     ``crack_table`` (kernel data of its table), ``crack_teeth`` and ``crack_tooth`` (none: healthy).
+    ``values`` may hold the line of action ``loa_x``, ``loa_y`` (default (0, 1), the paper's y).
+    ``name``: the component's and the term's name; ``suffix`` ends its output channels' names
+    (``"_stage2"``: ``mesh_force_stage2``; "" the paper's names); ``contact_set``: the term
+    carries the tooth-contact set for rk4-aligned (at most one term of a system does).
     """
     if constant:
         table_data = [mean_stiffness]
@@ -203,25 +209,32 @@ def gear_mesh(pinion: str, gear: str, pinion_supports, gear_supports, values: di
     crack = dict(crack or {})
     layout = mesh_layout(len(table_data), len(pitch.get("pitch_pinion", ())),
                          len(pitch.get("pitch_gear", ())), len(crack.get("crack_table", ())))
+    values = dict({"loa_x": 0.0, "loa_y": 1.0}, **values)
     values = dict(values, pitch_offset=float(layout.offset("pitch_pinion")) if pitch else 0.0,
                   crack_offset=float(layout.offset("crack_table")) if crack else 0.0,
                   crack_teeth=0.0, crack_tooth=0.0)
     values.update(crack)
     supports = tuple(n for pair in tuple(pinion_supports) + tuple(gear_supports) for n in pair)
+    dx, dy = values["loa_x"], values["loa_y"]
+    masked = contact_set and not constant
     term = ForceTerm(
-        name="mesh",
+        name=name,
         kernel="exudyn_gearbox.model.forces:" + ("constant_mesh_term" if constant else "mesh_term"),
-        mask_kernel=None if constant else "exudyn_gearbox.model.forces:mesh_contact_mask",
-        switch_kernel=None if constant else "exudyn_gearbox.model.forces:mesh_switch_code",
-        dofs=(f"theta_{pinion}", f"theta_{gear}", f"y_{pinion}", f"y_{gear}") + supports,
+        mask_kernel="exudyn_gearbox.model.forces:mesh_contact_mask" if masked else None,
+        switch_kernel="exudyn_gearbox.model.forces:mesh_switch_code" if masked else None,
+        dofs=(f"theta_{pinion}", f"theta_{gear}", f"y_{pinion}", f"y_{gear}") + supports
+        + (f"x_{pinion}", f"x_{gear}"),  # at MESH_X_DOFS
         layout=layout,
         data=layout.pack(table=table_data, **pitch, **values),
-        aux=tuple(Channel(a, _AUX_UNITS[a], _AUX_TEXT[a], "aux", a, _AUX_SUMMARY.get(a, ())) for a in MESH_AUX),
+        aux=tuple(Channel(a + suffix, _AUX_UNITS[a], _AUX_TEXT[a], "aux", a + suffix, _AUX_SUMMARY.get(a, ()))
+                  for a in MESH_AUX),
         reference="exudyn_gearbox.model.equations:mesh_term_reference",
-        linear_standin=((values["base_radius_pinion"], -values["base_radius_gear"], -1.0, 1.0),
-                        mean_stiffness, values["te_mean"]),
+        linear_standin=(((values["base_radius_pinion"], -values["base_radius_gear"], -1.0, 1.0)
+                         if dx == 0.0 and dy == 1.0 else
+                         (values["base_radius_pinion"], -values["base_radius_gear"], -dy, dy) + (0.0,) * 8
+                         + (-dx, dx)), mean_stiffness, values["te_mean"]),
     )
-    return Component(name="mesh", terms=(term,))
+    return Component(name=name, terms=(term,))
 
 
 def paper_components(params, derived) -> list[Component]:

@@ -40,7 +40,10 @@ def reference_time(system) -> float:
         ends = np.append(jumps[1:], jumps[0] + 1.0)
         longest = int(np.argmax(ends - jumps))
         target = 0.5 * (jumps[longest] + ends[longest])
-    phase0 = system.params.gear.mesh_phase
+    from exudyn_gearbox.parameters.train_run import is_train
+
+    p = system.params  # a gear train: its first mesh's phase (the reference is its first mesh's)
+    phase0 = p.meshes[0].mesh_phase if is_train(p) else p.gear.mesh_phase
     return float(((target - phase0) % 1.0) / system.mesh_frequency)
 
 
@@ -71,8 +74,9 @@ def nonfinite_forces_text(system, t: float, q: np.ndarray) -> str:
 def _deflection_advice(system) -> str:
     """What to change when the load deflects the model too far (for messages)."""
     p = system.params
+    beam = getattr(p, "options", None) is not None and p.options.shaft_model == "beam"
     supports = ("the beam shafts (shafts.input, shafts.output: segments, material) and bearing supports"
-                if p.options.shaft_model == "beam" else "the bearing supports")
+                if beam else "the bearing supports")
     return (f"the load (operating.load_torque = {p.operating.load_torque:.4g} N m, tooth force about "
             f"{p.operating.load_torque / system.geometry.base_radius_gear:.4g} N) deflects the shafts and "
             f"bearings too far; give a smaller load or stiffer {supports} (bearings.N.stiffness_*)")
@@ -158,8 +162,9 @@ def solve_static_equilibrium(system, t: float | None = None) -> tuple[float, np.
     # the path runs with the teeth always in contact (contact loss off); the equilibrium,
     # where the mesh is loaded, is then polished with the system's own forces
     smooth = system.force_data.copy()
-    if "mesh.contact_loss" in system.force_layout.names:
-        smooth[system.force_layout.offset("mesh.contact_loss")] = 0.0
+    for name in system.force_layout.names:  # every mesh's (a gear train's "mesh_<name>.contact_loss")
+        if name.endswith(".contact_loss") and name.split(".")[0].startswith("mesh"):
+            smooth[system.force_layout.offset(name)] = 0.0
 
     def regularised(q, k_reg, data):
         r = residual(system, t, q, data=data)
@@ -231,6 +236,8 @@ def linearized_matrices(system, q: np.ndarray, v: np.ndarray, t: float) -> tuple
     n = system.n_dof
     mask = int(system.kernel.contact_mask_at(float(t), np.ascontiguousarray(q), system.force_data,
                                              system.force_index))
+    if getattr(system, "aligned_refusal", None):  # several meshes, no one contact set: each from its geometry
+        mask = -1
     dq = np.zeros((n, n))
     dv = np.zeros((n, n))
     for i in range(n):

@@ -407,6 +407,55 @@ def _mesh_crack_block(params) -> dict:
             "crack_tooth": float(crack.tooth)}
 
 
+def pair_physics(params, load_torque: float, driver_torque: float | None = None) -> dict:
+    """The derived physics of one gear pair, computed once (:func:`build_system`; a gear train's
+    builder calls it per mesh, :mod:`~exudyn_gearbox.model.train_components`).
+
+    ``params`` needs ``gear`` (the pair's :class:`~exudyn_gearbox.parameters.core.GearParams`),
+    ``options`` (:class:`~exudyn_gearbox.parameters.options.ModelOptions`), ``shafts.length``
+    (the bearing span L [m]) and ``operating.input_speed`` (the speed of the pinion's shaft
+    [Hz]); ``load_torque`` [N m] is the torque on the gear's shaft, ``driver_torque`` that on
+    the pinion's (default :func:`input_torque`), for the load check.
+
+    Returns a dict: ``geometry``, ``table`` (the mesh-stiffness table), ``k_mean`` [N/m] (the
+    constant mesh's own value for ``mesh_model = "constant"``), ``mesh_damping`` c_t [N s/m],
+    ``values`` (the mesh term's header values), ``pitch_blocks``, ``crack``, ``warnings`` (of
+    the pair and the load) and ``stiffness_warnings`` (of the mean mesh stiffness). Refuses a
+    pair outside the models' range with a one-line :class:`ParameterError`.
+    """
+    from exudyn_gearbox.physics.gear_errors import resolve_gear_errors
+    from exudyn_gearbox.physics.iso6336 import iso6336_stiffness
+    from exudyn_gearbox.physics.validity import check_gear_pair, check_load, check_mesh_stiffness, check_runout
+
+    geometry = GearPairGeometry.from_params(params.gear)
+    warnings = check_gear_pair(params.gear, geometry)  # refuses before the table is built
+    if params.options.mesh_model == "constant" and (params.gear.backlash is not None
+                                                     or params.gear.errors is not None):
+        raise ParameterError("gear.mesh_model = \"constant\" has no tooth pairs: it takes neither "
+                             "gear.backlash nor a [gear.errors] table")
+    if params.options.mesh_model == "constant" and params.gear.crack is not None:
+        raise ParameterError("gear.mesh_model = \"constant\" has no tooth pairs: it takes no [gear.crack] table")
+    errors = resolve_gear_errors(params.gear)
+    table_range = mesh_table_range(params)
+    check_runout(params.gear, errors, params.options.effective_feedback_gain, table_range, geometry)
+    if driver_torque is None:
+        driver_torque = input_torque(params, geometry)
+    warnings += check_load(params.gear, load_torque, driver_torque)
+    table = build_mesh_stiffness_table(params.gear, table_range, tooth_model=params.options.tooth_model,
+                                       tooth_torsion=params.options.tooth_torsion)
+    k_mean = table.nominal_summary()["mean_n_per_m"]
+    stiffness_warnings = check_mesh_stiffness(k_mean, iso6336_stiffness(params.gear)["mesh_stiffness_n_per_m"])
+    if params.options.mesh_model == "constant":  # the constant mesh: its k is the mean and the damping's
+        k_mean = float(params.gear.constant_mesh_stiffness)
+    mesh_damping = 2.0 * params.gear.mesh_damping_ratio * math.sqrt(
+        k_mean * _mesh_equivalent_inertia(params, geometry)
+    )
+    return {"geometry": geometry, "table": table, "k_mean": k_mean, "mesh_damping": mesh_damping,
+            "values": _mesh_values(params, geometry, mesh_damping, errors),
+            "pitch_blocks": _mesh_pitch_blocks(params, errors), "crack": _mesh_crack_block(params),
+            "warnings": list(warnings), "stiffness_warnings": list(stiffness_warnings)}
+
+
 def build_system(params: GearboxParameters, components=None, duration: float = 0.0) -> GearboxSystem:
     """Derive the physics from a parameter set and assemble the model (pure function).
 
@@ -425,61 +474,42 @@ def build_system(params: GearboxParameters, components=None, duration: float = 0
         up to 5 s. It sets the cost of a longer run, not its result (the kernel computes the
         revolutions beyond the table with the same numbers).
     """
+    from exudyn_gearbox.parameters.train_run import is_train
+
+    if is_train(params):  # a gear train (docs/gear_trains.md)
+        from exudyn_gearbox.model.train_components import build_train_system
+
+        return build_train_system(params, components, duration)
     if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration >= 0):
         raise ParameterError(f"duration = {duration!r} s: must be a finite number >= 0")
     from exudyn_gearbox.model.gearbox import paper_components
-    from exudyn_gearbox.physics.gear_errors import resolve_gear_errors
-    from exudyn_gearbox.physics.iso6336 import iso6336_stiffness
     from exudyn_gearbox.physics.bearing_defects import check_defect
-    from exudyn_gearbox.physics.validity import (
-        angle_unit_warnings,
-        check_gear_pair,
-        check_load,
-        check_mesh_stiffness,
-        check_runout,
-    )
+    from exudyn_gearbox.physics.validity import angle_unit_warnings
 
     if params.options.shaft_model == "beam":
         from exudyn_gearbox.model.shafts import check_element_count
 
         check_element_count(params.shafts)
-    geometry = GearPairGeometry.from_params(params.gear)
-    warnings = check_gear_pair(params.gear, geometry)  # refuses before the table is built
-    if params.options.mesh_model == "constant" and (params.gear.backlash is not None
-                                                     or params.gear.errors is not None):
-        raise ParameterError("gear.mesh_model = \"constant\" has no tooth pairs: it takes neither "
-                             "gear.backlash nor a [gear.errors] table")
-    if params.options.mesh_model == "constant" and params.gear.crack is not None:
-        raise ParameterError("gear.mesh_model = \"constant\" has no tooth pairs: it takes no [gear.crack] table")
-    errors = resolve_gear_errors(params.gear)
-    table_range = mesh_table_range(params)
-    check_runout(params.gear, errors, params.options.effective_feedback_gain, table_range, geometry)
-    warnings += check_load(params.gear, params.operating.load_torque, input_torque(params, geometry))
+    pair = pair_physics(params, params.operating.load_torque)
+    geometry, table, k_mean, mesh_damping = pair["geometry"], pair["table"], pair["k_mean"], pair["mesh_damping"]
+    warnings = pair["warnings"]
     warnings += angle_unit_warnings(params)
     for j, bearing in enumerate(params.bearings, start=1):
         if bearing.defect is not None:
             check_defect(bearing, bearing.defect, f"bearings.{j}.defect")
-    table = build_mesh_stiffness_table(params.gear, table_range, tooth_model=params.options.tooth_model,
-                                       tooth_torsion=params.options.tooth_torsion)
     k_re = _hertz_constants(params.bearings)
-    k_mean = table.nominal_summary()["mean_n_per_m"]
-    warnings += check_mesh_stiffness(k_mean, iso6336_stiffness(params.gear)["mesh_stiffness_n_per_m"])
-    if params.options.mesh_model == "constant":  # the constant mesh: its k is the mean and the damping's
-        k_mean = float(params.gear.constant_mesh_stiffness)
-    mesh_damping = 2.0 * params.gear.mesh_damping_ratio * math.sqrt(
-        k_mean * _mesh_equivalent_inertia(params, geometry)
-    )
+    warnings += pair["stiffness_warnings"]
     derived = {
         "geometry": geometry,
         "hertz_constants": k_re,
         "input_speed_hz": params.operating.input_speed,
         "output_speed_hz": geometry.output_speed(params.operating.input_speed),
         "input_torque": input_torque(params, geometry),
-        "mesh_values": _mesh_values(params, geometry, mesh_damping, errors),
-        "mesh_pitch_blocks": _mesh_pitch_blocks(params, errors),
+        "mesh_values": pair["values"],
+        "mesh_pitch_blocks": pair["pitch_blocks"],
         "mesh_table_data": table.kernel_data(),
         "mesh_mean_stiffness": k_mean,
-        "mesh_crack": _mesh_crack_block(params),
+        "mesh_crack": pair["crack"],
         "duration_s": float(duration),
     }
     if components is None:

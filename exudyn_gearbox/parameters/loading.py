@@ -46,6 +46,8 @@ from exudyn_gearbox.parameters.output_table import OutputSettings
 from exudyn_gearbox.parameters.run_setup import RunSetup, SolverSettings
 
 SHIPPED_SETS: tuple[str, ...] = ("default", "printed", "flexible")
+SHIPPED_TRAINS: tuple[str, ...] = ("two_stage", "default_train")
+"""The shipped gear-train files (``docs/gear_trains.md``): complete, no base set."""
 SECTIONS: dict[str, type] = {
     "gear": GearParams,
     "shafts": ShaftParams,
@@ -402,6 +404,10 @@ def load_run(spec: str | Path = "default") -> RunSetup:
     spec_str = str(spec)
     if spec_str in SHIPPED_SETS:
         return run_from_dict(_shipped_raw(spec_str), spec_str, base=spec_str)
+    if spec_str in SHIPPED_TRAINS:
+        from exudyn_gearbox.parameters.train_run import train_run_from_dict
+
+        return train_run_from_dict(_shipped_raw(spec_str), spec_str)
     from exudyn_gearbox.files import check_input_file
 
     if Path(spec_str).suffix not in (".toml", *RESULT_SUFFIXES) and not os.path.lexists(spec_str):
@@ -417,6 +423,12 @@ def load_run(spec: str | Path = "default") -> RunSetup:
     except (OSError, UnicodeDecodeError) as exc:
         raise ParameterError(f"parameter file {spec_str!r} cannot be read: {exc}") from None
     user = _read_toml_text(text, str(path))
+    from exudyn_gearbox.parameters.train_loading import is_train_document
+
+    if is_train_document(user):  # a gear train: complete, read as it is
+        from exudyn_gearbox.parameters.train_run import train_run_from_dict
+
+        return train_run_from_dict({"name": path.stem, **user}, str(path))
     base_name = user.get("base", "default")
     if base_name not in SHIPPED_SETS:
         raise ParameterError(f"{path}: base = {base_name!r}: must be one of {', '.join(SHIPPED_SETS)}")

@@ -292,6 +292,10 @@ def override_run(setup: RunSetup, overrides: typing.Mapping[str, object]) -> Run
     """
     if not overrides:
         return setup
+    from exudyn_gearbox.parameters.train_run import is_train, override_train_run
+
+    if is_train(setup.params):  # a gear train: its paths name the parts (docs/gear_trains.md)
+        return override_train_run(setup, overrides)
     schema = _schema(len(setup.params.bearings))
     parts: dict[str, dict] = {"params": {}, "solver": {}, "outputs": {}}
     for path, value in overrides.items():

@@ -94,7 +94,7 @@ class RunSetup:
 
     Attributes
     ----------
-    params : GearboxParameters
+    params : GearboxParameters or GearTrain
         The physics (gear pair, bearings, shafts, operating point, model options).
     solver : SolverSettings
         The ``[solver]`` settings: method, step, end time, tolerances, backend tables.
@@ -113,10 +113,14 @@ class RunSetup:
     overrides: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        for name, cls in (("params", GearboxParameters), ("solver", SolverSettings), ("outputs", OutputSettings)):
+        from exudyn_gearbox.parameters.train import GearTrain
+
+        physics = (GearboxParameters, GearTrain)
+        for name, cls in (("params", physics), ("solver", SolverSettings), ("outputs", OutputSettings)):
             value = getattr(self, name)
             if not isinstance(value, cls):
-                raise TypeError(f"RunSetup.{name} must be a {cls.__name__}, not {type(value).__name__}")
+                names = " or ".join(c.__name__ for c in (cls if isinstance(cls, tuple) else (cls,)))
+                raise TypeError(f"RunSetup.{name} must be a {names}, not {type(value).__name__}")
 
     @property
     def name(self) -> str:

@@ -1,0 +1,292 @@
+"""A gear train as a component list, and its system (issue 24, ``docs/gear_trains.md``).
+
+:func:`build_train_system` is :func:`~exudyn_gearbox.model.system.build_system` for a
+:class:`~exudyn_gearbox.parameters.train.GearTrain`: the derived physics of each mesh
+(:func:`~exudyn_gearbox.model.system.pair_physics` of the mesh's pair, ``train.pair(mesh)``,
+at its driver's shaft speed) and of each bearing (Hertz constant, cage speed at its shaft's
+|speed|) computed once, then the components of :func:`train_components`, assembled:
+
+* per rigid shaft, in file order: the drive rotor (input shaft), its first bearing, one rigid
+  body carrying all its gears (masses and polar inertias summed), its other bearings, the
+  load rotor (load shaft); then per shaft the torsional link rotor -> body and the links of
+  its bearings' inner rings to the body (:func:`~exudyn_gearbox.model.gearbox.rigid_shaft`);
+* one mesh force term per mesh (:func:`~exudyn_gearbox.model.gearbox.gear_mesh`), on the
+  bodies of its driver's and its driven gear's shafts, reading Delta a and the misalignment
+  from the inner rings of the two bearings of each shaft.
+
+The model's frame is today's (``docs/gear_trains.md``, "Today's format as a one-stage
+train"): the train's plane mirrored about y, x_model = -x_train, y_model = y_train; each
+shaft's rotation DOF ``theta_<label>`` counts positive in the shaft's own sense of rotation
+(as today's ``theta_pin``, ``theta_ge``), so that every mesh's deflection is today's
+R_driver theta_driver - R_driven theta_driven plus n . (u_driver - u_driven) - e_t, with the
+line of action n of :func:`~exudyn_gearbox.parameters.train_kinematics.mesh_kinematics`
+mirrored. In this frame the translated paper set (``default_train``) is today's model, DOF by
+DOF and operation by operation: a one-mesh train with two shafts keeps today's labels (``pin``,
+``ge``, ``f1``, ``f2``), component names and unsuffixed channel names.
+
+Labels of a larger train: the body of shaft ``s`` has the DOFs ``theta_s``, ``x_s``, ``y_s``;
+the drive and load rotors ``theta_<input>_drive``, ``theta_<load>_load``; the mesh ``m`` is
+the term ``mesh_m`` with the channels ``<channel>_m`` (``mesh_force_stage2``).
+
+Not built yet, refused with one line: beam shafts, a shaft without exactly two bearings (the
+mesh's coupling reads two supports per shaft), meshes whose two shafts have different bearing
+spans, ``misalignment = "y"`` on a mesh whose line of action is not y; with several meshes the
+tooth-contact set of rk4-aligned (one per system today): such trains run with plain ``rk4``
+(and the implicit solvers).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+from types import SimpleNamespace
+
+from exudyn_gearbox.errors import ParameterError
+from exudyn_gearbox.model.components import assemble
+from exudyn_gearbox.model.gearbox import (
+    RESONATOR_SUMMARY,
+    bearing_component,
+    gear_body,
+    gear_mesh,
+    rigid_shaft,
+    rotor_inertia,
+)
+from exudyn_gearbox.model.system import GearboxSystem, _hertz_constants, pair_physics
+from exudyn_gearbox.parameters.options import ModelOptions
+from exudyn_gearbox.parameters.train_kinematics import (
+    input_torque,
+    mesh_kinematics,
+    shaft_layout,
+    shaft_torques,
+)
+from exudyn_gearbox.physics.bearing import cage_angular_speed
+
+__all__ = ["TrainSystem", "build_train_system", "train_components"]
+
+AXIS_SNAP = 1e-12
+"""A line-of-action component below this magnitude [-] is exactly 0 (and the other +-1): the
+rounding of cos and sin of centre angles given in degrees (a few 1e-16) leaves a component of
+an axis-parallel line of action, which would otherwise take the general branch of the mesh
+kernel and change the paper's numbers in their last bits. 1e-12 rad of direction moves the
+force by 1e-12 of its value, far below every tolerance of the model."""
+
+
+@dataclass(frozen=True, eq=False)
+class TrainSystem(GearboxSystem):
+    """The :class:`GearboxSystem` of a gear train (:func:`build_train_system`).
+
+    ``params`` is the :class:`~exudyn_gearbox.parameters.train.GearTrain`; ``geometry``,
+    ``mesh_table`` and ``mesh_damping`` are those of its first mesh (what the paper's
+    single-mesh code paths read: the static equilibrium's reference time, messages), and
+    ``meshes`` holds every mesh's derived physics by name (``geometry``, ``table``,
+    ``k_mean``, ``mesh_damping``, ``kinematics``, ``term``).
+    """
+
+    meshes: dict | None = None
+    shaft_speeds: dict | None = None
+
+    @property
+    def coupled(self) -> bool:
+        return self.params.coupling == "full"
+
+    @property
+    def input_speed(self) -> float:
+        """f_r of the input shaft [Hz]."""
+        return float(self.params.operating.input_speed)
+
+    @property
+    def output_speed(self) -> float:
+        """|f_r| of the load shaft [Hz]."""
+        return abs(self.shaft_speeds[self.params.operating.load_shaft])
+
+    @property
+    def mesh_frequency(self) -> float:
+        """f_m of the first mesh [Hz] (every mesh's: :attr:`mesh_frequencies`)."""
+        return next(iter(self.mesh_frequencies.values()))
+
+    @property
+    def mesh_frequencies(self) -> dict:
+        """Mesh name -> f_m [Hz]."""
+        return {name: m["kinematics"].mesh_frequency for name, m in self.meshes.items()}
+
+    @cached_property
+    def channels(self):
+        """The assembly's channels (the nominal shaft channels of the paper's two shafts,
+        ``angle_input`` ..., are not built for trains yet)."""
+        return tuple(self.assembly.channels)
+
+    @property
+    def aligned_refusal(self) -> str | None:
+        """Why rk4-aligned cannot run this train (None: it can)."""
+        if sum(t.kernel.endswith(":mesh_term") for t in self.terms) > 1:
+            return ("solver.method = 'rk4-aligned': a train with several meshes has no single tooth-contact "
+                    "set to freeze (one per system today): use method 'rk4' (or 'radau', 'bdf')")
+        return None
+
+
+def _mesh_view(train, mesh, kin, speeds):
+    """The parameters of one mesh as :func:`pair_physics` reads them (today's names)."""
+    gears = {g.name: g for g in train.gears}
+    driver_shaft = train.shaft(gears[mesh.driver].shaft)
+    driven_shaft = train.shaft(gears[mesh.driven].shaft)
+    where = f"meshes.{mesh.name}"
+    if driver_shaft.length != driven_shaft.length:
+        raise ParameterError(f"{where}: shafts {driver_shaft.name!r} and {driven_shaft.name!r} have different "
+                             f"lengths ({driver_shaft.length:g}, {driven_shaft.length:g} m): the mesh's coupling "
+                             "takes one bearing span for both (not built yet)")
+    if driver_shaft.misalignment != driven_shaft.misalignment:
+        raise ParameterError(f"{where}: shafts {driver_shaft.name!r} and {driven_shaft.name!r} differ in "
+                             "misalignment: the mesh takes one (not built yet)")
+    options = ModelOptions(coupling=train.coupling, feedback_gain=train.feedback_gain,
+                           tooth_model=mesh.tooth_model, tooth_torsion=mesh.tooth_torsion,
+                           contact_loss=mesh.contact_loss, misalignment=driver_shaft.misalignment,
+                           resonator_directions=(), shaft_model="rigid", mesh_geometry=mesh.mesh_geometry,
+                           mesh_model=mesh.mesh_model)
+    return SimpleNamespace(gear=train.pair(mesh.name), options=options,
+                           shafts=SimpleNamespace(length=driver_shaft.length),
+                           operating=SimpleNamespace(input_speed=abs(speeds[driver_shaft.name]), input_torque=None))
+
+
+def _line_of_action(kin) -> tuple[float, float]:
+    """The mesh term's d = (loa_x, loa_y) in the model's frame: d = -n mirrored, that is
+    (n_x, -n_y) of the train's n (:data:`AXIS_SNAP`)."""
+    nx, ny = kin.line_of_action
+    d = [nx, -ny]
+    for i in (0, 1):
+        if abs(d[i]) < AXIS_SNAP:
+            d[i] = 0.0
+            d[1 - i] = math.copysign(1.0, d[1 - i])
+    return d[0], d[1]
+
+
+def _labels(train) -> dict:
+    """DOF labels and component names: today's for a one-mesh train of two shafts."""
+    gears = {g.name: g for g in train.gears}
+    op = train.operating
+    if len(train.meshes) == 1 and len(train.shafts) == 2:
+        m = train.meshes[0]
+        a, b = gears[m.driver].shaft, gears[m.driven].shaft
+        if op.input_shaft == a and op.load_shaft == b:
+            return {"body": {a: "pin", b: "ge"}, "body_name": {a: "pinion", b: "gear"},
+                    "shaft_name": {a: "input_shaft", b: "output_shaft"}, "drive": "f1", "load": "f2",
+                    "mesh_name": {m.name: "mesh"}, "suffix": {m.name: ""}}
+    return {"body": {s.name: s.name for s in train.shafts},
+            "body_name": {s.name: f"body_{s.name}" for s in train.shafts},
+            "shaft_name": {s.name: f"shaft_{s.name}" for s in train.shafts},
+            "drive": f"{op.input_shaft}_drive", "load": f"{op.load_shaft}_load",
+            "mesh_name": {m.name: f"mesh_{m.name}" for m in train.meshes},
+            "suffix": {m.name: f"_{m.name}" for m in train.meshes}}
+
+
+def _check_buildable(train) -> None:
+    for s in train.shafts:
+        if s.model != "rigid":
+            raise ParameterError(f"shafts.{s.name}.model = {s.model!r}: beam shafts in a gear train are not "
+                                 "built yet (rigid only)")
+        n = len(train.bearings_on(s.name))
+        if n != 2:
+            raise ParameterError(f"shafts.{s.name}: {n} bearings; a shaft of a gear train takes exactly 2 "
+                                 "today (the mesh reads the misalignment from two supports)")
+
+
+def train_components(train, derived) -> list:
+    """The component list of ``train`` (module docstring); ``derived`` as
+    :func:`build_train_system` computes it (``meshes``, ``hertz_constants``,
+    ``shaft_speeds_hz``, ``input_torque``, ``duration_s``)."""
+    _check_buildable(train)
+    labels = _labels(train)
+    op = train.operating
+    speeds = derived["shaft_speeds_hz"]
+    k_re = dict(zip((b.label for b in train.bearings), derived["hertz_constants"]))
+    bearings = {}
+    for i, b in enumerate(train.bearings):
+        f = abs(speeds[b.shaft])
+        bearings[b.label] = bearing_component(b.label, b.params, k_re[b.label], cage_angular_speed(b.params, f), f,
+                                              b.resonator_direction, b.model, derived["duration_s"],
+                                              RESONATOR_SUMMARY if i == 0 else ())
+    parts, links = [], []
+    for s in train.shafts:
+        body = labels["body"][s.name]
+        on = train.bearings_on(s.name)
+        gears = train.gears_on(s.name)
+        mass, inertia = gears[0].mass, gears[0].inertia
+        for g in gears[1:]:
+            mass, inertia = mass + g.mass, inertia + g.inertia
+        rotor = None
+        if s.name == op.input_shaft:
+            rotor = (labels["drive"], s.drive_torsional_stiffness, s.drive_torsional_damping)
+            parts.append(rotor_inertia(labels["drive"], s.drive_inertia, derived["input_torque"],
+                                       f"shaft {s.name}: drive rotation"))
+        parts += [bearings[on[0].label], gear_body(body, labels["body_name"][s.name], mass, inertia)]
+        parts += [bearings[b.label] for b in on[1:]]
+        if s.name == op.load_shaft:
+            rotor = (labels["load"], s.load_torsional_stiffness, s.load_torsional_damping)
+            parts.append(rotor_inertia(labels["load"], s.load_inertia, -op.load_torque,
+                                       f"shaft {s.name}: load (brake) rotation"))
+        links.append(rigid_shaft(labels["shaft_name"][s.name], None if rotor is None else rotor[0], body,
+                                 [(b.label, b.params) for b in on], *(rotor[1:] if rotor else (0.0, 0.0))))
+    several = len(train.meshes) > 1
+    meshes = []
+    gears = {g.name: g for g in train.gears}
+    for m in train.meshes:
+        phys = derived["meshes"][m.name]
+        a, b = gears[m.driver].shaft, gears[m.driven].shaft
+        support = {s: [(f"x_s{x.label}", f"y_s{x.label}") for x in train.bearings_on(s)] for s in (a, b)}
+        meshes.append(gear_mesh(labels["body"][a], labels["body"][b], support[a], support[b], phys["values"],
+                                phys["table"].kernel_data(), phys["k_mean"], m.mesh_model == "constant",
+                                phys["pitch_blocks"], phys["crack"], labels["mesh_name"][m.name],
+                                labels["suffix"][m.name], contact_set=not several))
+    return parts + links + meshes
+
+
+def build_train_system(train, components=None, duration: float = 0.0) -> TrainSystem:
+    """Derive the physics of a gear train and assemble its model (pure function): the
+    :func:`~exudyn_gearbox.model.system.build_system` of a
+    :class:`~exudyn_gearbox.parameters.train.GearTrain` (module docstring).
+
+    ``components``: a list, or a function ``(train, derived) -> list`` (default
+    :func:`train_components`); ``duration`` [s] as for ``build_system``.
+    """
+    from exudyn_gearbox.physics.bearing_defects import check_defect
+
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration >= 0):
+        raise ParameterError(f"duration = {duration!r} s: must be a finite number >= 0")
+    _check_buildable(train)
+    speeds = shaft_layout(train).speeds
+    torques = shaft_torques(train)
+    kinematics = mesh_kinematics(train)
+    gears = {g.name: g for g in train.gears}
+    meshes, warnings, late = {}, [], []
+    for m in train.meshes:
+        kin = kinematics[m.name]
+        view = _mesh_view(train, m, kin, speeds)
+        phys = pair_physics(view, torques[gears[m.driven].shaft], torques[gears[m.driver].shaft])
+        loa_x, loa_y = _line_of_action(kin)
+        if view.options.misalignment == "y" and loa_x != 0.0:
+            raise ParameterError(f"meshes.{m.name}: shafts.misalignment = 'y' takes the misalignment in the y plane, "
+                                 "which is the line of action of this mesh only when it is along y: use 'full'")
+        angle = m.centre_angle - math.pi  # the kernel turns the supports by this angle: the line of centres on +x
+        values = dict(phys["values"], loa_x=loa_x, loa_y=loa_y)
+        if abs(angle) >= AXIS_SNAP:
+            values.update(centres_cos=math.cos(angle), centres_sin=math.sin(angle))
+        else:
+            values.update(centres_cos=1.0, centres_sin=0.0)
+        meshes[m.name] = dict(phys, values=values, kinematics=kin)
+        warnings += phys["warnings"]
+        late += phys["stiffness_warnings"]
+    for b in train.bearings:
+        if b.params.defect is not None:
+            check_defect(b.params, b.params.defect, f"bearings.{b.label}.defect")
+    k_re = _hertz_constants(tuple(b.params for b in train.bearings))
+    derived = {"meshes": meshes, "hertz_constants": k_re, "shaft_speeds_hz": speeds,
+               "input_torque": input_torque(train), "duration_s": float(duration)}
+    if components is None:
+        components = train_components
+    if callable(components):
+        components = components(train, derived)
+    first = meshes[train.meshes[0].name]
+    return TrainSystem(params=train, assembly=assemble(components), geometry=first["geometry"],
+                       mesh_table=first["table"], hertz_constants=k_re, mesh_damping=first["mesh_damping"],
+                       warnings=tuple(warnings + late), meshes=meshes, shaft_speeds=dict(speeds))
+
