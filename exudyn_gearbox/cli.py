@@ -124,6 +124,27 @@ def _print_info_text(data: dict) -> None:
         print(f"mesh-stiffness curve written: {data['mesh_stiffness_csv']}")
 
 
+def _info_train(args, setup, system) -> int:
+    """``info`` of a gear train: shafts, meshes, bearings (:mod:`exudyn_gearbox.train_info`)."""
+    from exudyn_gearbox.train_info import print_train_info, train_quantities
+
+    if args.mesh_stiffness is not None or args.backend == "exudyn":
+        raise GearboxError("info --mesh-stiffness and --backend exudyn: not built yet for gear trains")
+    data = train_quantities(setup.params, system, tuple(setup.overrides))
+    if args.channels:
+        data["channels"] = [{"name": ch.name, "unit": ch.unit, "description": ch.description}
+                            for ch in system.channels]
+    if args.json:
+        _print_json(data)
+        return 0
+    print_train_info(data)
+    for text in data["warnings"]:
+        print(f"warning: {text}", file=sys.stderr)
+    for ch in data.get("channels", ()):
+        print(f"  {ch['name']:<16} [{ch['unit']}]  {ch['description']}")
+    return 0
+
+
 def cmd_info(args) -> int:
     from exudyn_gearbox.files import check_output_file, write_text_atomically
     from exudyn_gearbox.info import derived_quantities, mesh_stiffness_csv, mesh_stiffness_curve
@@ -134,6 +155,10 @@ def cmd_info(args) -> int:
     setup = _load(args)
     params = setup.params
     system = build_system(params)
+    from exudyn_gearbox.parameters.train_run import is_train
+
+    if is_train(params):  # a gear train (docs/gear_trains.md)
+        return _info_train(args, setup, system)
     data = derived_quantities(params, system, overridden=overridden_paths(setup))
     if args.backend == "exudyn":
         from exudyn_gearbox.backends.exudyn_backend import build_gearbox

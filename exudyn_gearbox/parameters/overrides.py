@@ -108,6 +108,10 @@ def overridden_paths(part: RunSetup | GearboxParameters) -> tuple[str, ...]:
     """Dotted paths whose values differ from the base set, in file order: of a
     :class:`RunSetup` every part's, of a :class:`GearboxParameters` the physics'."""
     params = part.params if isinstance(part, RunSetup) else part
+    from exudyn_gearbox.parameters.train_run import is_train
+
+    if is_train(params):  # a train file is complete (no base set): its overrides since it was read
+        return tuple(part.overrides if isinstance(part, RunSetup) else params.overrides)
     shipped = shipped_run(params.base if params.base in SHIPPED_SETS else "default")
     base = _flat(shipped if isinstance(part, RunSetup) else shipped.params)
     mine = _flat(part)

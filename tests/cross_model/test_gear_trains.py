@@ -1,0 +1,230 @@
+"""Gear trains built and run (issue 24 items 1-3, the model side; ``docs/gear_trains.md``).
+
+The translated paper set ``default_train`` is today's ``default`` model to the bit; the shipped
+``two_stage`` train runs, its mean mesh forces are the torque balance's and its resonator
+spectra have lines at both mesh frequencies; a three-stage train and a one-stage train off the
+paper's orientation run; what is not built yet is refused with one line.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+
+import numpy as np
+import pytest
+
+from exudyn_gearbox.backends import numpy_backend
+from exudyn_gearbox.errors import ParameterError
+from exudyn_gearbox.model.system import build_system
+from exudyn_gearbox.parameters import load_run
+from exudyn_gearbox.parameters.loading import _shipped_raw
+from exudyn_gearbox.parameters.train_kinematics import mean_mesh_forces, shaft_speeds
+from exudyn_gearbox.parameters.train_run import train_run_from_dict
+from exudyn_gearbox.simulation import with_overrides
+
+
+def _run(setup, t_end: float, **overrides):
+    setup = with_overrides(setup, overrides, t_end=t_end)
+    system = build_system(setup.params, duration=setup.solver.t_end)
+    return system, numpy_backend.simulate(system, setup.solver)
+
+
+def _train(raw: dict, name: str):
+    return train_run_from_dict(raw, name)
+
+
+def _mean_after(result, channel: str, start: float) -> float:
+    t = np.asarray(result.time)
+    return float(np.mean(np.asarray(result[channel])[t >= start]))
+
+
+def _line_ratio(result, channel: str, frequency: float, start: float) -> float:
+    """Peak of the Hann spectrum within 2 bins of ``frequency`` over the median of the band
+    within +-30 % of it (8 bins and more away): how far a line stands out of its neighbourhood."""
+    t = np.asarray(result.time)
+    x = np.asarray(result[channel])[t >= start]
+    x = x - x.mean()
+    spectrum = np.abs(np.fft.rfft(x * np.hanning(x.size)))
+    f = np.fft.rfftfreq(x.size, t[1] - t[0])
+    near = np.abs(f - frequency) <= 2 * f[1]
+    band = (np.abs(f - frequency) < 0.3 * frequency) & (np.abs(f - frequency) > 8 * f[1])
+    return float(spectrum[near].max() / np.median(spectrum[band]))
+
+
+# --- the paper's set as a train -------------------------------------------------------------
+def test_default_train_is_the_default_model_bit_for_bit():
+    """Same DOFs, matrices, force data and every channel of a run, to the bit (the nominal
+    shaft channels angle_*/speed_* are not built for trains yet)."""
+    paper, paper_run = _run(load_run("default"), 0.02)
+    train, train_run = _run(load_run("default_train"), 0.02)
+    assert train.dof_names == paper.dof_names
+    assert np.array_equal(train.force_data, paper.force_data)
+    assert np.array_equal(train.force_index, paper.force_index)
+    for name in ("mass_matrix", "stiffness_matrix", "damping_matrix", "load_vector"):
+        assert np.array_equal(getattr(train, name), getattr(paper, name)), name
+    nominal = {"angle_input", "angle_output", "speed_input", "speed_output"}
+    assert set(paper_run.channels) - set(train_run.channels) == nominal
+    unequal = [k for k in train_run.channels if not np.array_equal(train_run[k], paper_run[k])]
+    assert unequal == []
+
+
+# --- the two-stage set ------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def two_stage_run():
+    setup = load_run("two_stage")
+    system, result = _run(setup, 1.0)
+    return setup.params, system, result
+
+
+def test_two_stage_mean_mesh_forces_are_the_torque_balance(two_stage_run):
+    """After the start from rest has died out (t >= 0.5 s, the transient's decay time about
+    0.05 s), the mean tooth force of each stage is T_load / r_b(g4) and T_load r_b(g3) /
+    (r_b(g4) r_b(g2)) to 1 % (issue 24; measured 2e-4 and 3e-5)."""
+    train, _, result = two_stage_run
+    expected = mean_mesh_forces(train)
+    for mesh in ("stage1", "stage2"):
+        assert _mean_after(result, f"mesh_force_{mesh}", 0.5) == pytest.approx(expected[mesh], rel=0.01)
+
+
+def test_two_stage_spectra_have_lines_at_both_mesh_frequencies(two_stage_run):
+    """a_r1 (input shaft) and a_r5 (output shaft) show f_m of both stages, 690 Hz and
+    195.9 Hz, far above their neighbourhood (measured: 19000, 7000 and 930, 360 times the
+    band's median; the bound 20 leaves an order of magnitude)."""
+    _, system, result = two_stage_run
+    f_m = system.mesh_frequencies
+    assert f_m["stage1"] == pytest.approx(690.0)
+    assert f_m["stage2"] == pytest.approx(690.0 * 23 / 81)
+    for channel in ("a_r1", "a_r5"):
+        for mesh in ("stage1", "stage2"):
+            assert _line_ratio(result, channel, f_m[mesh], 0.5) > 20.0, (channel, mesh)
+
+
+def test_two_stage_names_its_parts(two_stage_run):
+    _, system, result = two_stage_run
+    assert [t.name for t in system.terms][-2:] == ["mesh_stage1", "mesh_stage2"]
+    for channel in ("mesh_force_stage1", "delta_a_stage2", "a_r6", "theta_middle", "x_output"):
+        assert channel in result.channels
+    assert "mesh_force" not in result.channels  # two meshes: suffixed names only
+
+
+def test_two_stage_override_reaches_its_mesh():
+    setup = with_overrides(load_run("two_stage"), {"meshes.stage2.te_amplitude": 1e-5})
+    system = build_system(setup.params)
+    values = {name: m["values"]["te_amplitude"] for name, m in system.meshes.items()}
+    assert values == {"stage1": 2e-5, "stage2": 1e-5}
+    assert setup.overrides == {"meshes.stage2.te_amplitude": 1e-5}
+
+
+def test_info_json_of_a_train(capsys):
+    from exudyn_gearbox.cli import main
+
+    assert main(["info", "--params", "two_stage", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert [s["name"] for s in data["shafts"]] == ["input", "middle", "output"]
+    assert data["shafts"][1]["speed_hz"] == pytest.approx(-30.0 * 23 / 81)
+    assert data["shafts"][2]["position_m"] == pytest.approx([0.13, 0.13])
+    stage2 = data["meshes"][1]
+    assert set(stage2) >= {"name", "driver", "driven", "mesh_frequency_hz", "contact_ratio", "mean_mesh_stiffness"}
+    assert (stage2["driver"], stage2["driven"]) == ("g3", "g4")
+    assert stage2["mesh_frequency_hz"] == pytest.approx(195.926, rel=1e-5)
+
+
+# --- other trains -------------------------------------------------------------------------------
+def _three_stage_raw() -> dict:
+    """two_stage with a third stage g5 -> g6 at 180 deg: input -> middle -> middle2 -> output."""
+    raw = copy.deepcopy(_shipped_raw("two_stage"))
+    raw["name"] = "three_stage"
+    raw["gears"][3]["shaft"] = "middle2"
+    raw["gears"] += [dict(raw["gears"][2], name="g5", shaft="middle2"), dict(raw["gears"][3], name="g6", shaft="output")]
+    raw["shafts"].insert(2, {"name": "middle2"})
+    raw["meshes"].append(dict(raw["meshes"][1], name="stage3", driver="g5", driven="g6", centre_angle_deg=180.0))
+    bearing = [b for b in raw["bearings"] if b["shaft"] == "middle"]
+    raw["bearings"] += [dict(b, shaft="middle2") for b in bearing]
+    return raw
+
+
+def test_three_stage_train_runs():
+    """A train of three stages (0, 90, 180 deg) runs; after 0.3 s its mean tooth forces are
+    the torque balance's to 5 % (its slowest shaft turns at 0.7 Hz: the start from rest has
+    not quite died out)."""
+    setup = _train(_three_stage_raw(), "three_stage")
+    assert shaft_speeds(setup.params)["output"] == pytest.approx(30.0 * (23 / 81) ** 3 * -1)
+    system, result = _run(setup, 0.3)
+    assert system.n_dof == 41 + 3 + 10  # a body and two bearings more
+    expected = mean_mesh_forces(setup.params)
+    for mesh in ("stage1", "stage2", "stage3"):
+        assert np.all(np.isfinite(result[f"mesh_force_{mesh}"]))
+        assert _mean_after(result, f"mesh_force_{mesh}", 0.15) == pytest.approx(expected[mesh], rel=0.05)
+
+
+def _one_stage_raw(angle_deg: float) -> dict:
+    """The paper's pair as a one-stage train with the gear shaft at ``angle_deg``."""
+    raw = copy.deepcopy(_shipped_raw("default_train"))
+    raw["meshes"][0]["centre_angle_deg"] = angle_deg
+    return raw
+
+
+def test_one_stage_train_at_ninety_degrees_runs():
+    """Off the paper's orientation the mesh's line of action has an x part (the kernel's general
+    branch); the mean tooth force is still the torque balance's, T_load / r_b(gear), to 1 %
+    (the start from rest has died out by 0.1 s)."""
+    setup = _train(_one_stage_raw(90.0), "one_stage_90")
+    system, result = _run(setup, 0.2)
+    values = system.meshes["mesh"]["values"]
+    assert (values["loa_x"], values["loa_y"]) == (-1.0, 0.0)  # d = -n mirrored: along -x (model frame)
+    expected = mean_mesh_forces(setup.params)["mesh"]
+    assert _mean_after(result, "mesh_force", 0.1) == pytest.approx(expected, rel=0.01)
+
+
+# --- refusals (one line each, naming the part) -------------------------------------------------
+def test_rk4_aligned_is_refused_for_several_meshes():
+    setup = with_overrides(load_run("two_stage"), {"solver.method": "rk4-aligned"}, t_end=0.001)
+    system = build_system(setup.params)
+    with pytest.raises(ParameterError, match=r"^solver.method = 'rk4-aligned': a train with several meshes"):
+        numpy_backend.simulate(system, setup.solver, check_stability=False)
+
+
+def test_beam_shaft_in_a_train_is_refused():
+    raw = copy.deepcopy(_shipped_raw("two_stage"))
+    raw["shafts"][1].update(model="beam", young_modulus=2.1e11, poisson_ratio=0.3, density=7850.0,
+                            segments=[{"length": 0.205, "outer_diameter": 0.03}])
+    for g, z in zip(raw["gears"][1:3], (0.07, 0.14)):  # g2, g3 on the middle shaft
+        g.update(position=z, diametral_inertia=4e-4)
+    for b, z in zip(raw["bearings"][2:4], (0.0, 0.205)):
+        b["position"] = z
+    setup = _train(raw, "beam_middle")
+    with pytest.raises(ParameterError, match=r"^shafts.middle.model = 'beam': beam shafts in a gear train"):
+        build_system(setup.params)
+
+
+def test_a_third_bearing_on_a_shaft_is_refused():
+    raw = copy.deepcopy(_shipped_raw("two_stage"))
+    raw["bearings"].append({"shaft": "middle"})
+    with pytest.raises(ParameterError, match=r"^shafts.middle: 3 bearings; a shaft of a gear train takes exactly 2"):
+        build_system(_train(raw, "three_bearings").params)
+
+
+def test_y_misalignment_off_the_y_line_of_action_is_refused():
+    raw = copy.deepcopy(_shipped_raw("two_stage"))
+    raw["defaults"]["shaft"]["misalignment"] = "y"
+    with pytest.raises(ParameterError, match=r"^meshes.stage1: shafts.misalignment = 'y'"):
+        build_system(_train(raw, "y_plane").params)
+
+
+def test_shafts_of_different_spans_are_refused():
+    raw = copy.deepcopy(_shipped_raw("two_stage"))
+    raw["shafts"][1]["length"] = 0.3
+    with pytest.raises(ParameterError, match=r"^meshes.stage1: shafts 'input' and 'middle' have different lengths"):
+        build_system(_train(raw, "spans").params)
+
+
+def test_line_of_action_snap_is_below_the_rounding_only():
+    """The snap of axis-parallel lines of action (AXIS_SNAP) acts on rounding only: the largest
+    component it zeroes for centre angles in whole degrees is a few 1e-16."""
+    from exudyn_gearbox.model.train_components import AXIS_SNAP
+    from exudyn_gearbox.parameters.train_kinematics import line_of_action_direction
+
+    worst = max(min(abs(c) for c in line_of_action_direction(math.radians(a), 1, 0.0)) for a in range(0, 360, 90))
+    assert worst < 1e-15 < AXIS_SNAP < 1e-9
