@@ -106,16 +106,10 @@ def simulate(system, settings, progress=None, outputs: OutputSpec | None = None,
     wall = _time.perf_counter() - start
     compile_time = compile_seconds() - compiled_before
     meta = {"backend": NAME, "engine": engine, "solver": settings.method, "dt_s": settings.dt,
-            "t_end_s": settings.t_end, "coupling": _coupling(system), "wall_time_s": wall,
+            "t_end_s": settings.t_end, "coupling": system.coupling, "wall_time_s": wall,
             "compile_time_s": compile_time, "loop_time_s": wall - compile_time}
     meta.update(info)
     return make_result(system, t, rows, resolved, meta)
-
-
-def _coupling(system) -> str:
-    """``solver.coupling`` of the system's physics (a gear train holds it itself)."""
-    options = getattr(system.params, "options", None)
-    return system.params.coupling if options is None else options.coupling
 
 
 PROGRESS_STEP_ADAPTIVE = 1e-3

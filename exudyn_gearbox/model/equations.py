@@ -89,6 +89,7 @@ def mesh_quantities_reference(system, t: float, q: np.ndarray, v: np.ndarray, te
     geo = system.geometry
     ix = system.dofs.index
     th_p, th_g, y_p, y_g, *supports = (ix(n) for n in term.dofs)
+    supports = supports[:8]  # then x_pin, x_ge (read by the kernel for a line of action off y only)
     s = [q[i] for i in supports]
     if p.options.shaft_model == "rigid" and p.options.mesh_geometry == "paper":
         delta_a = float(center_distance_error(*s, geo.center_distance))
@@ -196,7 +197,8 @@ def _centres_and_slopes_reference(system, s):
 
 
 def mesh_term_reference(system, term, t: float, q: np.ndarray, v: np.ndarray):
-    """Mesh force term, plain numpy: forces on (theta_pin, theta_ge, y_pin, y_ge, supports)."""
+    """Mesh force term, plain numpy: forces on (theta_pin, theta_ge, y_pin, y_ge, supports, x_pin,
+    x_ge); the paper's line of action y (a gear train's other lines of action: the kernel only)."""
     mesh = mesh_quantities_reference(system, t, q, v, term)
     f = mesh["mesh_force"]
     rp, rg = system.geometry.base_radius_pinion, system.geometry.base_radius_gear

@@ -182,6 +182,11 @@ class GearboxSystem:
         return self.params.options.coupled
 
     @property
+    def coupling(self) -> str:
+        """The model option ``solver.coupling`` (``"full"``, ``"none"``)."""
+        return self.params.options.coupling
+
+    @property
     def input_speed(self) -> float:
         """f_r1 [Hz]."""
         return self.params.operating.input_speed

@@ -91,6 +91,10 @@ class TrainSystem(GearboxSystem):
         return self.params.coupling == "full"
 
     @property
+    def coupling(self) -> str:
+        return self.params.coupling
+
+    @property
     def input_speed(self) -> float:
         """f_r of the input shaft [Hz]."""
         return float(self.params.operating.input_speed)

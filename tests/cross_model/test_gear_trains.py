@@ -137,7 +137,8 @@ def _three_stage_raw() -> dict:
     raw = copy.deepcopy(_shipped_raw("two_stage"))
     raw["name"] = "three_stage"
     raw["gears"][3]["shaft"] = "middle2"
-    raw["gears"] += [dict(raw["gears"][2], name="g5", shaft="middle2"), dict(raw["gears"][3], name="g6", shaft="output")]
+    raw["gears"] += [dict(raw["gears"][2], name="g5", shaft="middle2"),
+                     dict(raw["gears"][3], name="g6", shaft="output")]
     raw["shafts"].insert(2, {"name": "middle2"})
     raw["meshes"].append(dict(raw["meshes"][1], name="stage3", driver="g5", driven="g6", centre_angle_deg=180.0))
     bearing = [b for b in raw["bearings"] if b["shaft"] == "middle"]
@@ -228,3 +229,28 @@ def test_line_of_action_snap_is_below_the_rounding_only():
 
     worst = max(min(abs(c) for c in line_of_action_direction(math.radians(a), 1, 0.0)) for a in range(0, 360, 90))
     assert worst < 1e-15 < AXIS_SNAP < 1e-9
+
+
+# --- the Exudyn backend ---------------------------------------------------------------------------
+def test_trains_on_exudyn():
+    """default_train on Exudyn is default on Exudyn to the bit; two_stage on Exudyn (fused and one
+    object per term) equals numpy to 1e-11 of each channel's largest value (measured 1.5e-13:
+    the same kernel and RK4 steps, summed in another order)."""
+    pytest.importorskip("exudyn")
+    from exudyn_gearbox.backends import exudyn_backend
+
+    def built(name):
+        setup = with_overrides(load_run(name), {}, t_end=0.01)
+        return setup, build_system(setup.params, duration=setup.solver.t_end)
+
+    (paper_setup, paper), (train_setup, train) = built("default"), built("default_train")
+    paper_run = exudyn_backend.simulate(paper, paper_setup.solver)
+    train_run = exudyn_backend.simulate(train, train_setup.solver)
+    assert [k for k in train_run.channels if not np.array_equal(train_run[k], paper_run[k])] == []
+    setup, system = built("two_stage")
+    reference = numpy_backend.simulate(system, setup.solver)
+    for connectors in ("fused", "separate"):
+        result = exudyn_backend.simulate(system, setup.solver, connectors=connectors)
+        for k in reference.channels:
+            scale = float(np.max(np.abs(reference[k]))) or 1.0
+            assert np.max(np.abs(np.asarray(result[k]) - np.asarray(reference[k]))) <= 1e-11 * scale, (connectors, k)
