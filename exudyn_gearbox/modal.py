@@ -143,7 +143,10 @@ def linear_model(system, backend: str = "numpy", mesh_phase: float | None = None
     if mesh_phase is None:
         times = t0 + period * np.arange(MEAN_INSTANTS) / MEAN_INSTANTS
     else:
-        times = [((mesh_phase - system.params.gear.mesh_phase) % 1.0) * period]
+        from exudyn_gearbox.parameters.train_run import is_train
+
+        p = system.params  # a gear train: the phase of its first mesh
+        times = [((mesh_phase - (p.meshes[0].mesh_phase if is_train(p) else p.gear.mesh_phase)) % 1.0) * period]
     v0 = np.zeros_like(q0)
     if backend == "exudyn":
         from exudyn_gearbox.backends.exudyn_backend import build_gearbox

@@ -28,7 +28,7 @@ positions, lines of action, torques) are :mod:`~exudyn_gearbox.parameters.train_
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.parameters.bearings import BearingParams
@@ -428,6 +428,10 @@ class GearTrain:
     def bearings_on(self, shaft: str) -> tuple[TrainBearing, ...]:
         """The bearings on shaft ``shaft``, in file order."""
         return tuple(b for b in self.bearings if b.shaft == shaft)
+
+    def with_speed(self, input_speed: float) -> GearTrain:
+        """Copy at another input speed [Hz] (``operating.input_speed``; checked again)."""
+        return replace(self, operating=replace(self.operating, input_speed=input_speed))
 
     def pair(self, mesh: str) -> GearParams:
         """Today's :class:`GearParams` of mesh ``mesh``: its driver as the pinion, its driven

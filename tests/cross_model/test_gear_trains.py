@@ -254,3 +254,22 @@ def test_trains_on_exudyn():
         for k in reference.channels:
             scale = float(np.max(np.abs(reference[k]))) or 1.0
             assert np.max(np.abs(np.asarray(result[k]) - np.asarray(reference[k]))) <= 1e-11 * scale, (connectors, k)
+
+
+@pytest.mark.parametrize("which", ["two_stage", "three_stage"])
+def test_modes_of_trains_on_both_backends(which):
+    """``modes`` of the 0/90-degree two-stage and of the three-stage train: n - 1 elastic modes
+    (the free rotation of the drive train left out) on both backends, their frequencies equal to
+    1e-4 (measured 5e-6 and 3e-6: both tangents by finite differences of the same kernel,
+    Exudyn's with its own steps)."""
+    pytest.importorskip("exudyn")
+    from exudyn_gearbox import modal
+
+    setup = load_run("two_stage") if which == "two_stage" else _train(_three_stage_raw(), "three_stage")
+    system = build_system(setup.params)
+    on_numpy, on_exudyn = modal.modes(system, "numpy"), modal.modes(system, "exudyn")
+    assert len(on_numpy.modes) + len(on_numpy.overdamped) == system.n_dof - 1
+    f_numpy = np.array([m.frequency_hz for m in on_numpy.modes])
+    f_exudyn = np.array([m.frequency_hz for m in on_exudyn.modes])
+    assert np.all(f_numpy > 0.0)
+    np.testing.assert_allclose(f_exudyn, f_numpy, rtol=1e-4)
