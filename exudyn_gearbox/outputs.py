@@ -206,14 +206,6 @@ def record_overrides(result, setup):
     return result
 
 
-def _document(setup) -> dict:
-    """The parameter document of a run's setup (a gear train's: its train file)."""
-    from exudyn_gearbox.parameters.document import parameters_document
-    from exudyn_gearbox.parameters.train_run import is_train, train_run_document
-
-    return train_run_document(setup) if is_train(setup.params) else parameters_document(setup)
-
-
 def make_result(system, time, rows: dict, outputs: ResolvedOutputs, metadata: dict):
     """The :class:`~exudyn_gearbox.results.SimulationResult` of a run.
 
@@ -223,7 +215,7 @@ def make_result(system, time, rows: dict, outputs: ResolvedOutputs, metadata: di
     (:func:`~exudyn_gearbox.model.kinematics.nominal_rows`).
     """
     from exudyn_gearbox.model.kinematics import nominal_rows
-    from exudyn_gearbox.parameters.document import DOCUMENT_FORMAT
+    from exudyn_gearbox.parameters.document import DOCUMENT_FORMAT, parameters_document
     from exudyn_gearbox.results import SimulationResult, package_versions, source_commit
 
     rows = dict(rows, nominal=nominal_rows(system, outputs.channels, time))
@@ -235,7 +227,8 @@ def make_result(system, time, rows: dict, outputs: ResolvedOutputs, metadata: di
         counters[ch.source] += 1
     meta = {
         "parameter_set": system.params.name,
-        "parameters": _document(run_parameters(system.params, outputs.settings, metadata, outputs.requested)),
+        "parameters": parameters_document(run_parameters(system.params, outputs.settings, metadata,
+                                                         outputs.requested)),
         "parameters_format": DOCUMENT_FORMAT,
         "overrides": dict(system.params.overrides),
         "versions": package_versions(),

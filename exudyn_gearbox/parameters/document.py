@@ -121,6 +121,10 @@ def parameters_document(setup: RunSetup) -> dict:
     if not isinstance(setup, RunSetup):
         raise TypeError(f"parameters_document takes a RunSetup (physics_document: the physics alone), "
                         f"not {type(setup).__name__}")
+    from exudyn_gearbox.parameters.train_run import is_train, train_run_document
+
+    if is_train(setup.params):  # a gear train: its train file with the setup's [solver], [outputs]
+        return train_run_document(setup)
     return _document(setup.params, setup)
 
 

@@ -372,7 +372,9 @@ def _base(raw: dict, folder: Path) -> str:
     base = raw.get("base", "default")
     if not isinstance(base, str) or not base:
         raise ParameterError(f"base = {base!r}: must be a shipped set ({', '.join(SHIPPED_SETS)}) or a TOML path")
-    if base in SHIPPED_SETS:
+    from exudyn_gearbox.parameters.loading import SHIPPED_TRAINS
+
+    if base in SHIPPED_SETS or base in SHIPPED_TRAINS:  # a shipped set or gear train
         return base
     path = Path(base)
     if not path.is_absolute():
@@ -511,7 +513,11 @@ def _check_case(setup, backend: str) -> None:
         check_backend(setup.solver, backend)
     except ParameterError as exc:
         raise ParameterError(spec_advice(str(exc))) from None
-    check_gear_pair(setup.params.gear)
+    from exudyn_gearbox.parameters.train_run import is_train
+
+    p = setup.params
+    for pair in ([p.pair(m.name) for m in p.meshes] if is_train(p) else [p.gear]):  # a train: every mesh's
+        check_gear_pair(pair)
 
 
 def spec_advice(message: str) -> str:

@@ -273,3 +273,24 @@ def test_modes_of_trains_on_both_backends(which):
     f_exudyn = np.array([m.frequency_hz for m in on_exudyn.modes])
     assert np.all(f_numpy > 0.0)
     np.testing.assert_allclose(f_exudyn, f_numpy, rtol=1e-4)
+
+
+def test_sweep_over_a_mesh_of_a_train(tmp_path):
+    """A sweep spec over ``meshes.stage2.te_amplitude`` of ``two_stage`` loads, and its cases
+    run (in this process, as a sweep worker runs them): the stage-2 tooth force's fluctuation
+    grows with the stage-2 transmission error (measured 109 N -> 136 N standard deviation; the
+    mesh-stiffness variation alone makes the first)."""
+    pytest.importorskip("dask")
+    from exudyn_gearbox.sweep import load_spec
+    from exudyn_gearbox.sweep.engine import run_case
+
+    spec_path = tmp_path / "spec.toml"
+    spec_path.write_text('base = "two_stage"\n[set]\n"solver.t_end" = 0.05\n'
+                         '[axes]\n"meshes.stage2.te_amplitude" = [0.0, 4e-5]\n'
+                         '[outputs]\nchannels = ["a_r1", "mesh_force_stage2"]\nfeatures = ["rms"]\n')
+    spec = load_spec(spec_path)
+    assert [c.setup.params.mesh("stage2").te_amplitude for c in spec.cases] == [0.0, 4e-5]
+    runs = [run_case(c.setup, ["mesh_force_stage2"], None) for c in spec.cases]
+    assert all("error" not in r for r in runs), [r.get("error") for r in runs]
+    spread = [float(np.std(r["channels"]["mesh_force_stage2"][r["time"] >= 0.025])) for r in runs]
+    assert spread[1] > 1.1 * spread[0]
