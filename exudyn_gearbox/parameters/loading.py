@@ -487,6 +487,12 @@ def run_from_document(doc: object, origin: str) -> RunSetup:
     """
     if not isinstance(doc, dict):
         raise ParameterError(f"{origin}: the parameters must be a table, not {type(doc).__name__}")
+    from exudyn_gearbox.parameters.train_loading import is_train_document
+
+    if is_train_document(doc):  # a gear train's run: its complete train file
+        from exudyn_gearbox.parameters.train_run import train_run_from_dict
+
+        return train_run_from_dict(doc, origin)
     base = doc.get("base", "default")
     if base not in SHIPPED_SETS:
         raise ParameterError(f"{origin}: base = {base!r}: must be one of {', '.join(SHIPPED_SETS)}")

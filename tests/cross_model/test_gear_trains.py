@@ -294,3 +294,17 @@ def test_sweep_over_a_mesh_of_a_train(tmp_path):
     assert all("error" not in r for r in runs), [r.get("error") for r in runs]
     spread = [float(np.std(r["channels"]["mesh_force_stage2"][r["time"] >= 0.025])) for r in runs]
     assert spread[1] > 1.1 * spread[0]
+
+
+def test_result_of_a_train_restores_its_train(tmp_path):
+    """A train's result file holds its train file: ``--params RUN.npz`` gives the same parts and
+    the settings the run used."""
+    from exudyn_gearbox.simulation import simulate
+
+    setup = with_overrides(load_run("two_stage"), {"meshes.stage2.te_amplitude": 1e-5}, t_end=0.002)
+    path = simulate(setup).save(tmp_path / "run.npz")
+    restored = load_run(path)
+    for part in ("operating", "shafts", "gears", "meshes", "bearings", "coupling", "feedback_gain"):
+        assert getattr(restored.params, part) == getattr(setup.params, part), part
+    assert restored.solver == setup.solver
+    assert restored.params.mesh("stage2").te_amplitude == 1e-5
