@@ -47,6 +47,16 @@ from exudyn_gearbox.signal import default_transient
 TIME_CHANNELS: tuple[str, ...] = ("a_r1", "y_pin", "theta_pin", "delta_a")
 """Channels of the time-response comparisons: the paper's signal, pinion y and rotation, Delta a."""
 
+
+def time_channels(system) -> tuple[str, ...]:
+    """The time-response channels of ``system``: bearing 1's resonator acceleration, and of its
+    first mesh the driver's y and rotation and Delta a (:data:`TIME_CHANNELS` for the paper's
+    gearbox; ``y_input``, ``theta_input``, ``delta_a_stage1`` for ``two_stage``)."""
+    mesh = next((t for t in system.terms if t.kernel.endswith(("mesh_term", "constant_mesh_term"))), None)
+    if mesh is None:
+        return ("a_r1",)
+    return ("a_r1", mesh.dofs[2], mesh.dofs[0], mesh.aux[0].name)
+
 TOLERANCES: dict = {
     # Mass, link stiffness and damping: Exudyn's items are linear with analytic Jacobians,
     # so only round-off separates them from the numpy matrices.
@@ -188,9 +198,14 @@ def jump_clearance(system, result, dt: float) -> dict:
     the tooth-contact set at the state of the nearest stored sample (the Delta a feedback moves
     the jumps slightly). The jump at t = 0 is left out: both backends evaluate exactly t = 0.
     """
+    from exudyn_gearbox.parameters.train_run import first_mesh_phase
+
     data = system.force_data
     f_m = system.mesh_frequency
-    phase0 = system.params.gear.mesh_phase
+    phase0 = first_mesh_phase(system.params)
+    if not any(t.mask_kernel is not None for t in system.terms):  # a train of several meshes: no contact set
+        return {"jumps": 0, "unresolved": 0, "min_distance_s": math.inf, "min_distance_over_dt": math.inf,
+                "note": "not computed: no single tooth-contact set (a gear train with several meshes)"}
     phases = np.asarray(system.mesh_table.nominal_jump_phases, dtype=float)
     t_end = float(result.time[-1])
     q = _state_matrix(system, result)
@@ -217,9 +232,9 @@ def jump_clearance(system, result, dt: float) -> dict:
 
 def teeth_separate(system) -> bool:
     """Whether the system's mesh lets the teeth separate (contact loss or backlash)."""
-    names = system.force_layout.names
-    return "mesh.contact_loss" in names and \
-        system.force_data[system.force_layout.offset("mesh.contact_loss")] != 0.0
+    layout, data = system.force_layout, system.force_data
+    return any(data[layout.offset(f"{t.name}.contact_loss")] != 0.0 for t in system.terms  # every mesh's
+               if f"{t.name}.contact_loss" in layout.names)
 
 
 def roundoff_divergence(system, settings, reference) -> dict:
@@ -230,11 +245,18 @@ def roundoff_divergence(system, settings, reference) -> dict:
     backends (whose round-off differs) can be no closer than this."""
     from exudyn_gearbox.backends import numpy_backend
 
-    g = system.params.gear
-    bumped = replace(system.params, gear=replace(g, te_mean=float(np.nextafter(g.te_mean, np.inf))))
+    from exudyn_gearbox.parameters.train_run import is_train
+
+    p = system.params
+    if is_train(p):  # a gear train: its first mesh's e_o
+        m = p.meshes[0]
+        bumped = replace(p, meshes=(replace(m, te_mean=float(np.nextafter(m.te_mean, np.inf))),) + p.meshes[1:])
+    else:
+        g = p.gear
+        bumped = replace(p, gear=replace(g, te_mean=float(np.nextafter(g.te_mean, np.inf))))
     other = numpy_backend.simulate(build_system(bumped, duration=settings.t_end), settings)
     out = {}
-    for ch in TIME_CHANNELS:
+    for ch in time_channels(system):
         scale = float(np.max(np.abs(reference[ch])))
         out[ch] = float(np.max(np.abs(other[ch] - reference[ch])) / scale) if scale > 0 else 0.0
     return out
@@ -268,7 +290,7 @@ def compare_time_response(system, t_end: float, dt: float, progress=None, solver
         raise RuntimeError("the two backends stored different sample times")
     diff = {}
     scale = {}
-    for ch in TIME_CHANNELS:
+    for ch in time_channels(system):
         ref = r_np[ch]
         scale[ch] = float(np.max(np.abs(ref)))
         diff[ch] = float(np.max(np.abs(r_ex[ch] - ref)) / scale[ch]) if scale[ch] > 0 else 0.0
@@ -298,11 +320,11 @@ def _steady_window(time: np.ndarray, dt: float, f_m: float, t_start: float) -> n
     return np.arange(len(time) - n, len(time))
 
 
-def _metrics(result, idx: np.ndarray, f_m: float) -> dict:
+def _metrics(result, idx: np.ndarray, f_m: float, channels=TIME_CHANNELS) -> dict:
     """AC RMS of the channels and a_r1's amplitudes at f_m, 2 f_m, 3 f_m on the window idx."""
     out = {}
     t = result.time[idx]
-    for ch in TIME_CHANNELS:
+    for ch in channels:
         x = result[ch][idx]
         out[f"rms_{ch}"] = float(np.sqrt(np.mean((x - x.mean()) ** 2)))
     x = result["a_r1"][idx]
@@ -336,7 +358,8 @@ def compare_implicit_rk4(system, t_end: float, dt: float, progress=None,
         if progress:
             progress((i + 1) / len(steps))
         idx = _steady_window(r_rk.time, dt, f_m, t_start)
-        runs[h] = {"ga": _metrics(_every(r_ga, stride), idx, f_m), "rk4": _metrics(r_rk, idx, f_m)}
+        channels = time_channels(system)
+        runs[h] = {"ga": _metrics(_every(r_ga, stride), idx, f_m, channels), "rk4": _metrics(r_rk, idx, f_m, channels)}
         if i == 0:
             window = [float(r_rk.time[idx[0]]), float(r_rk.time[idx[-1]])]
     coarse, fine = runs[dt], runs[dt / 2]
@@ -414,7 +437,7 @@ def run_comparison(setup, t_end: float = 0.2, dt: float = 1e-5, progress=None) -
     system = build_system(params, duration=t_end)
     require_explicit_stable(system, dt, compare_advice(setup.solver))  # before any matrix or run
     out: dict = {"parameter_set": params.name, "t_end_s": t_end, "dt_s": dt,
-                 "coupling": params.options.coupling}
+                 "coupling": system.coupling}
     mats = compare_matrices(system)
     matrices = mats.pop("_matrices")
     out.update(mats)

@@ -143,10 +143,9 @@ def linear_model(system, backend: str = "numpy", mesh_phase: float | None = None
     if mesh_phase is None:
         times = t0 + period * np.arange(MEAN_INSTANTS) / MEAN_INSTANTS
     else:
-        from exudyn_gearbox.parameters.train_run import is_train
+        from exudyn_gearbox.parameters.train_run import first_mesh_phase
 
-        p = system.params  # a gear train: the phase of its first mesh
-        times = [((mesh_phase - (p.meshes[0].mesh_phase if is_train(p) else p.gear.mesh_phase)) % 1.0) * period]
+        times = [((mesh_phase - first_mesh_phase(system.params)) % 1.0) * period]  # a train: its first mesh's
     v0 = np.zeros_like(q0)
     if backend == "exudyn":
         from exudyn_gearbox.backends.exudyn_backend import build_gearbox

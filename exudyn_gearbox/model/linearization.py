@@ -40,10 +40,9 @@ def reference_time(system) -> float:
         ends = np.append(jumps[1:], jumps[0] + 1.0)
         longest = int(np.argmax(ends - jumps))
         target = 0.5 * (jumps[longest] + ends[longest])
-    from exudyn_gearbox.parameters.train_run import is_train
+    from exudyn_gearbox.parameters.train_run import first_mesh_phase
 
-    p = system.params  # a gear train: its first mesh's phase (the reference is its first mesh's)
-    phase0 = p.meshes[0].mesh_phase if is_train(p) else p.gear.mesh_phase
+    phase0 = first_mesh_phase(system.params)  # a gear train: its first mesh's
     return float(((target - phase0) % 1.0) / system.mesh_frequency)
 
 

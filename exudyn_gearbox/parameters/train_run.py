@@ -26,6 +26,13 @@ def is_train(params: object) -> bool:
     return isinstance(params, GearTrain)
 
 
+def first_mesh_phase(params) -> float:
+    """The mesh phase at t = 0 [-] of a physics' mesh: today's ``gear.mesh_phase``, of a gear
+    train its first mesh's (the mesh whose table and frequency the system's single-mesh code
+    paths read: :class:`~exudyn_gearbox.model.train_components.TrainSystem`)."""
+    return params.meshes[0].mesh_phase if is_train(params) else params.gear.mesh_phase
+
+
 def train_run(train: GearTrain, overrides: dict | None = None) -> RunSetup:
     """The :class:`RunSetup` of ``train``: its solver settings and outputs from its raw tables."""
     solver, _ = build_section(SolverSettings, copy.deepcopy(train.solver), "solver", "solver")
