@@ -70,6 +70,27 @@ def test_default_train_is_the_default_model_bit_for_bit():
     assert unequal == []
 
 
+@pytest.mark.parametrize("name, overrides", [
+    ("default", {"gear.contact_loss": True, "solver.method": "rk4-aligned"}),  # the contact set, events
+    ("default", {"bearings.1.cage_slip": 0.01}),  # the defective-bearing term
+    ("default", {"solver.coupling": "none"}),
+    ("printed", {"solver.method": "radau"}),
+])
+def test_todays_sets_as_trains_run_bit_for_bit(name, overrides):
+    """Today's format translated to a one-stage train (``train_from_parameters``) runs as
+    today's model, to the bit, with the options the paper's path has (the consistent mesh
+    geometry is not: its line of centres comes from centre_angle_deg, 180 + 20 deg, not from
+    the operating pressure angle of the pair, and Delta a differs in the last bits, 8e-15)."""
+    from exudyn_gearbox.parameters.train_run import train_run
+    from exudyn_gearbox.parameters.train_translation import train_from_parameters
+
+    setup = with_overrides(load_run(name), overrides, t_end=0.002)
+    train = train_run(train_from_parameters(setup))
+    today = numpy_backend.simulate(build_system(setup.params, duration=0.002), setup.solver, check_stability=False)
+    run = numpy_backend.simulate(build_system(train.params, duration=0.002), train.solver, check_stability=False)
+    assert [k for k in run.channels if not np.array_equal(run[k], today[k])] == []
+
+
 # --- the two-stage set ------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def two_stage_run():
