@@ -329,3 +329,32 @@ def test_result_of_a_train_restores_its_train(tmp_path):
         assert getattr(restored.params, part) == getattr(setup.params, part), part
     assert restored.solver == setup.solver
     assert restored.params.mesh("stage2").te_amplitude == 1e-5
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ('name = "g2", shaft = "middle"', 'name = "g2", shaft = "midle"', "gears.g2.shaft = 'midle': no such shaft"),
+    ('load_shaft = "output"', 'load_shaft = "input"', "operating.load_shaft"),
+])
+def test_a_users_train_file_is_refused_in_one_line(tmp_path, capsys, old, new, message):
+    """A user's train file goes through load_run (--params FILE) and its refusals reach the
+    command line as one line naming the part."""
+    from importlib import resources
+
+    from exudyn_gearbox.cli import main
+
+    text = resources.files("exudyn_gearbox.parameters").joinpath("sets/two_stage.toml").read_text()
+    assert old in text
+    path = tmp_path / "mine.toml"
+    path.write_text(text.replace(old, new, 1))
+    assert main(["info", "--params", str(path)]) != 0
+    err = capsys.readouterr().err.strip()
+    assert message in err and "\n" not in err, err
+
+
+def test_a_users_train_file_loads(tmp_path):
+    from importlib import resources
+
+    path = tmp_path / "mine.toml"
+    path.write_text(resources.files("exudyn_gearbox.parameters").joinpath("sets/two_stage.toml").read_text())
+    setup = load_run(path)
+    assert setup.params == load_run("two_stage").params and setup.solver.t_end == 2.0
