@@ -84,6 +84,9 @@ def simulate(system, settings, progress=None, outputs: OutputSpec | None = None,
             raise ParameterError("give store_every or outputs.sample_rate, not both")
         outputs = OutputSpec(None if outputs is None else outputs.channels,
                              1.0 / (store_every * settings.dt))
+    refusal = getattr(system, "aligned_refusal", None)
+    if settings.method == "rk4-aligned" and refusal:
+        raise ParameterError(refusal)
     resolved = resolve(outputs, system, settings)
     if engine not in ("numba", "python"):
         raise ParameterError(f"engine = {engine!r}: must be 'numba' or 'python'")
@@ -103,7 +106,7 @@ def simulate(system, settings, progress=None, outputs: OutputSpec | None = None,
     wall = _time.perf_counter() - start
     compile_time = compile_seconds() - compiled_before
     meta = {"backend": NAME, "engine": engine, "solver": settings.method, "dt_s": settings.dt,
-            "t_end_s": settings.t_end, "coupling": system.params.options.coupling, "wall_time_s": wall,
+            "t_end_s": settings.t_end, "coupling": system.coupling, "wall_time_s": wall,
             "compile_time_s": compile_time, "loop_time_s": wall - compile_time}
     meta.update(info)
     return make_result(system, t, rows, resolved, meta)
