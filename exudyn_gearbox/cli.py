@@ -18,7 +18,9 @@ from pathlib import Path
 from exudyn_gearbox.backends import ALL_METHODS, BACKENDS, REGISTRY
 from exudyn_gearbox.errors import GearboxError
 from exudyn_gearbox.parameters.overrides import overridden_paths
+from exudyn_gearbox.parameters.train_run import is_train
 from exudyn_gearbox.progress import Progress
+from exudyn_gearbox.info_text import info_lines, overridden_line
 from exudyn_gearbox.summary import channel_lines
 
 EXIT_USAGE = 2
@@ -75,73 +77,20 @@ def _warn_other_backend(args) -> None:
               f"--backend {backend} (add --backend {ran} to repeat it)", file=sys.stderr)
 
 
-def _overridden_line(paths) -> str:
-    """``"0 values overridden"`` / ``"2 values overridden: a, b"`` (against the base set)."""
-    text = f"{len(paths)} value{'' if len(paths) == 1 else 's'} overridden"
-    return f"{text}: {', '.join(paths)}" if paths else text
-
-
 # --- info --------------------------------------------------------------------------------
-def _print_info_text(data: dict) -> None:
-    """The readable form of ``info``: one quantity, one name (the JSON key's)."""
-    gi = data["input_gear"]
-    g, m, iso, op = data["gear"], data["mesh_stiffness"], data["iso6336"], data["operating"]
-    print(f"parameter set: {data['parameter_set']} ({_overridden_line(data['overridden'])})")
-    print(f"input gear data: module {gi['module_m'] * 1e3:.4g} mm, teeth {gi['teeth_pinion']} / "
-          f"{gi['teeth_gear']}, pressure angle {gi['pressure_angle_deg']:.4g} deg, face width "
-          f"{gi['face_width_m'] * 1e3:.4g} mm, bore radii {gi['bore_radius_pinion_m'] * 1e3:.4g} / "
-          f"{gi['bore_radius_gear_m'] * 1e3:.4g} mm, tooth model {gi['tooth_model']!r}, "
-          f"tooth torsion {'on' if gi['tooth_torsion'] else 'off'}")
-    print(f"speed: input {op['input_speed_hz']:.4g} Hz, output {op['output_speed_hz']:.4g} Hz; "
-          f"load {op['load_torque_n_m']:.4g} N m, input torque {op['input_torque_n_m']:.4g} N m, "
-          f"static mesh force {op['static_mesh_force_n']:.4g} N")
-    print(f"gear pair: centre distance {g['center_distance_m'] * 1e3:.4g} mm, base radii "
-          f"{g['base_radius_pinion_m'] * 1e3:.4g} / {g['base_radius_gear_m'] * 1e3:.4g} mm, "
-          f"contact ratio {g['contact_ratio']:.4f}, mesh frequency {g['mesh_frequency_hz']:.5g} Hz")
-    print(f"mesh stiffness (nominal): mean {m['mean_n_per_m']:.4g} N/m, min {m['min_n_per_m']:.4g}, "
-          f"max {m['max_n_per_m']:.4g}; mesh damping {m['mesh_damping_n_s_per_m']:.4g} N s/m")
-    print(f"ISO 6336-1 method B: c' b = {iso['single_stiffness_n_per_m']:.4g} N/m, "
-          f"c_gamma b = {iso['mesh_stiffness_n_per_m']:.4g} N/m")
-    sh = data["shafts"]
-    line = f"shafts: {sh['model']}, mesh geometry {sh['mesh_geometry']!r}, {sh['dofs']} DOFs"
-    for name in ("input_shaft", "output_shaft"):
-        if name in sh:
-            line += (f"; {name.replace('_', ' ')}: {len(sh[name]['node_positions_m'])} nodes, torsion "
-                     f"{sh[name]['shaft_torsional_stiffness_n_m_per_rad']:.4g} N m/rad (with k_f "
-                     f"{sh[name]['torsional_stiffness_with_coupling_n_m_per_rad']:.4g})")
-    print(line)
-    print("bearings:")
-    for b in data["bearings"]:
-        print(f"  {b['name']} ({b['designation']}, shaft {b['shaft_speed_hz']:.4g} Hz): {b['balls']} balls "
-              f"x {b['ball_diameter_m'] * 1e3:.4g} mm on {b['pitch_diameter_m'] * 1e3:.4g} mm, "
-              f"radial_clearance {b['radial_clearance_m'] * 1e6:.3g} um (clearance c_bw = P_d/2 = "
-              f"{b['clearance_m'] * 1e6:.3g} um), k_re {b['hertz_constant_n_per_m1.5']:.4g} N/m^1.5; "
-              f"FTF {b['ftf_hz']:.4g} Hz, BPFO {b['bpfo_hz']:.4g} Hz, BPFI {b['bpfi_hz']:.4g} Hz, "
-              f"BSF {b['bsf_hz']:.4g} Hz")
-    if "exudyn" in data:
-        print("exudyn items: " + json.dumps(data["exudyn"]))
-    if data.get("mesh_stiffness_csv"):
-        print(f"mesh-stiffness curve written: {data['mesh_stiffness_csv']}")
-
-
 def _info_train(args, setup, system) -> int:
     """``info`` of a gear train: shafts, meshes, bearings (:mod:`exudyn_gearbox.train_info`)."""
-    from exudyn_gearbox.train_info import print_train_info, train_quantities
+    from exudyn_gearbox.train_info import train_info_data, train_info_lines
 
     if args.mesh_stiffness is not None or args.backend == "exudyn":
         raise GearboxError("info --mesh-stiffness and --backend exudyn: not built yet for gear trains")
-    data = train_quantities(setup.params, system, tuple(setup.overrides))
-    if args.channels:
-        data["channels"] = [{"name": ch.name, "unit": ch.unit, "description": ch.description}
-                            for ch in system.channels]
+    data = train_info_data(setup, system, channels=args.channels)
     if args.json:
         _print_json(data)
         return 0
-    print_train_info(data)
+    print("\n".join(train_info_lines(data)))
     for text in data["warnings"]:
         print(f"warning: {text}", file=sys.stderr)
-    for ch in data.get("channels", ()):
-        print(f"  {ch['name']:<16} [{ch['unit']}]  {ch['description']}")
     return 0
 
 
@@ -155,8 +104,6 @@ def cmd_info(args) -> int:
     setup = _load(args)
     params = setup.params
     system = build_system(params)
-    from exudyn_gearbox.parameters.train_run import is_train
-
     if is_train(params):  # a gear train (docs/gear_trains.md)
         return _info_train(args, setup, system)
     data = derived_quantities(params, system, overridden=overridden_paths(setup))
@@ -175,11 +122,9 @@ def cmd_info(args) -> int:
     if args.json:
         _print_json(data)
         return 0
-    _print_info_text(data)
+    print("\n".join(info_lines(data)))
     for text in data["warnings"]:
         print(f"warning: {text}", file=sys.stderr)
-    for ch in data.get("channels", ()):
-        print(f"  {ch['name']:<16} [{ch['unit']}]  {ch['description']}")
     return 0
 
 
@@ -192,7 +137,7 @@ def _print_simulation_text(summary: dict, channels) -> None:
     print(f"simulated {summary['parameter_set']!r} on {summary['backend']} ({summary['solver']}, "
           f"coupling {summary['coupling']}): {summary['t_end_s']:.4g} s at dt {summary['dt_s']:.3g} s, "
           f"{summary['steps']} steps; {summary['wall_time_s']:.3g} s wall time{of_which}")
-    print(f"parameters: {_overridden_line(summary['overridden'])}")
+    print(f"parameters: {overridden_line(summary['overridden'])}")
     print(f"input {summary['input_speed_hz']:.4g} Hz, mesh frequency f_m {summary['mesh_frequency_hz']:.5g} Hz; "
           f"statistics after t = {summary['transient_s']:.3g} s")
     for line in channel_lines(summary, channels):  # from the channel registry's summary roles

@@ -55,22 +55,37 @@ def train_quantities(train, system, overridden=()) -> dict:
     }
 
 
-def print_train_info(data: dict) -> None:
-    """The readable form of :func:`train_quantities`."""
+def train_info_data(setup, system, channels: bool = False) -> dict:
+    """What ``info`` reports of the train of ``setup`` (its ``--json``): :func:`train_quantities`
+    and, with ``channels``, the channel registry."""
+    data = train_quantities(setup.params, system, tuple(setup.overrides))
+    if channels:
+        data["channels"] = [{"name": ch.name, "unit": ch.unit, "description": ch.description}
+                            for ch in system.channels]
+    return data
+
+
+def train_info_lines(data: dict) -> list[str]:
+    """The readable form of :func:`train_info_data`."""
     op = data["operating"]
     over = ", ".join(data["overridden"]) or "no overrides"
-    print(f"gear train: {data['parameter_set']} ({over}); {data['dofs']} DOFs")
-    print(f"operating: input shaft {op['input_shaft']!r} at {op['input_speed_hz']:.4g} Hz, load shaft "
-          f"{op['load_shaft']!r} with {op['load_torque_n_m']:.4g} N m, input torque {op['input_torque_n_m']:.4g} N m")
+    lines = [f"gear train: {data['parameter_set']} ({over}); {data['dofs']} DOFs",
+             f"operating: input shaft {op['input_shaft']!r} at {op['input_speed_hz']:.4g} Hz, load shaft "
+             f"{op['load_shaft']!r} with {op['load_torque_n_m']:.4g} N m, input torque "
+             f"{op['input_torque_n_m']:.4g} N m"]
     for s in data["shafts"]:
         x, y = s["position_m"]
-        print(f"  shaft {s['name']}: {s['speed_hz']:+.4g} Hz (counterclockwise > 0), at ({x * 1e3:.4g}, "
-              f"{y * 1e3:.4g}) mm")
+        lines.append(f"  shaft {s['name']}: {s['speed_hz']:+.4g} Hz (counterclockwise > 0), at ({x * 1e3:.4g}, "
+                     f"{y * 1e3:.4g}) mm")
     for m in data["meshes"]:
         force = "" if m["mean_mesh_force_n"] is None else f", mean force {m['mean_mesh_force_n']:.4g} N"
-        print(f"  mesh {m['name']} ({m['driver']} -> {m['driven']}): f_m {m['mesh_frequency_hz']:.5g} Hz, contact "
-              f"ratio {m['contact_ratio']:.4f}, mean stiffness {m['mean_mesh_stiffness']:.4g} N/m{force}")
+        lines.append(f"  mesh {m['name']} ({m['driver']} -> {m['driven']}): f_m {m['mesh_frequency_hz']:.5g} Hz, "
+                     f"contact ratio {m['contact_ratio']:.4f}, mean stiffness {m['mean_mesh_stiffness']:.4g} "
+                     f"N/m{force}")
     for b in data["bearings"]:
-        print(f"  {b['name']} ({b['designation']}, shaft {b['shaft']} at {b['shaft_speed_hz']:.4g} Hz): "
-              f"FTF {b['ftf_hz']:.4g} Hz, BPFO {b['bpfo_hz']:.4g} Hz, BPFI {b['bpfi_hz']:.4g} Hz, "
-              f"BSF {b['bsf_hz']:.4g} Hz")
+        lines.append(f"  {b['name']} ({b['designation']}, shaft {b['shaft']} at {b['shaft_speed_hz']:.4g} Hz): "
+                     f"FTF {b['ftf_hz']:.4g} Hz, BPFO {b['bpfo_hz']:.4g} Hz, BPFI {b['bpfi_hz']:.4g} Hz, "
+                     f"BSF {b['bsf_hz']:.4g} Hz")
+    for ch in data.get("channels", ()):
+        lines.append(f"  {ch['name']:<16} [{ch['unit']}]  {ch['description']}")
+    return lines

@@ -264,7 +264,8 @@ def mesh_shaft_geometry(q, data, d0, idx, i0):
         cs * x1 - sn * y1, sn * x1 + cs * y1, cs * x2 - sn * y2, sn * x2 + cs * y2,
         cs * x3 - sn * y3, sn * x3 + cs * y3, cs * x4 - sn * y4, sn * x4 + cs * y4, a, span, y_only)
     if y_only:
-        theta = coupling_kernel(x1, y1, x2, y2, x3, y3, x4, y4, a, span, y_only)[1]  # y_only, not a literal True: one compilation
+        # y_only (True here), not a literal True: numba compiles coupling_kernel once
+        theta = coupling_kernel(x1, y1, x2, y2, x3, y3, x4, y4, a, span, y_only)[1]
     return delta_a, theta
 
 
