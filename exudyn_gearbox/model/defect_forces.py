@@ -18,7 +18,7 @@ import numpy as np
 
 from exudyn_gearbox._compiled import njit
 from exudyn_gearbox.layout import PackedLayout
-from exudyn_gearbox.model.forces import BEARING_LAYOUT, apply_ring_force, bearing_data
+from exudyn_gearbox.model.forces import BEARING_LAYOUT, apply_ring_force, bearing_data, dof
 from exudyn_gearbox.model.kernel_templates import ZONE_BITS
 from exudyn_gearbox.physics.bearing import bearing_force_with_defect
 from exudyn_gearbox.physics.bearing_defects import (
@@ -138,7 +138,7 @@ def defective_bearing_contact_term(t, q, v, data, d0, idx, i0, out, aux, a0, mas
 
     ``mask`` > 0 freezes which ball is over the spall (:func:`defect_zone_mask`, rk4-aligned);
     otherwise (-1, 0) each ball's position decides."""
-    ixs, iys, ixp, iyp = idx[i0], idx[i0 + 1], idx[i0 + 2], idx[i0 + 3]
+    ixs, iys, ixp, iyp = dof(idx, i0), dof(idx, i0 + 1), dof(idx, i0 + 2), dof(idx, i0 + 3)
     cage, race_angle0, race_depth, psi, gap_ball = defect_geometry(t, data, d0)
     balls = int(data[d0 + _B_BALLS])
     half_width, depth = data[d0 + _HW], data[d0 + _DEPTH]

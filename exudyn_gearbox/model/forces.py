@@ -37,6 +37,7 @@ import numpy as np
 
 from exudyn_gearbox._compiled import njit
 from exudyn_gearbox.layout import PackedLayout
+from exudyn_gearbox.model.kernel_templates import INDEX_MASK
 from exudyn_gearbox.physics.bearing import bearing_force_rotating
 from exudyn_gearbox.physics.coupling import coupling_kernel
 from exudyn_gearbox.physics.mesh_table import (
@@ -48,6 +49,14 @@ from exudyn_gearbox.physics.mesh_table import (
     table_covers,
     unwrapped_phase,
 )
+
+@njit(inline="always")
+def dof(idx, k):
+    """The state index ``idx[k]`` of a term's DOF, masked with
+    :data:`~exudyn_gearbox.model.kernel_templates.INDEX_MASK` so that LLVM knows it is
+    non-negative (``q[i]``, ``out[i]`` then need no negative-index handling)."""
+    return idx[k] & INDEX_MASK
+
 
 # --- bearing contact ---------------------------------------------------------------------
 BEARING_LAYOUT = PackedLayout((
@@ -96,7 +105,7 @@ def apply_ring_force(fx, fy, ixs, iys, ixp, iyp, out, aux, a0):
 @njit(inline="always")
 def bearing_contact_term(t, q, v, data, d0, idx, i0, out, aux, a0, mask):
     """Ball-contact force of one bearing (Eq. 2-5); DOFs (x_s, y_s, x_p, y_p); aux (F_x, F_y)."""
-    ixs, iys, ixp, iyp = idx[i0], idx[i0 + 1], idx[i0 + 2], idx[i0 + 3]
+    ixs, iys, ixp, iyp = dof(idx, i0), dof(idx, i0 + 1), dof(idx, i0 + 2), dof(idx, i0 + 3)
     cage = data[d0 + _B_SPEED] * t + data[d0 + _B_PHASE]
     fx, fy = bearing_force_rotating(
         q[ixs] - q[ixp], q[iys] - q[iyp], math.cos(cage), math.sin(cage), data[d0 + _B_PCOS],
@@ -247,8 +256,8 @@ def mesh_shaft_geometry(q, data, d0, idx, i0):
     depend on that frame, the y-plane one keeps the line of action y.
     """
     j = i0 + 4
-    x1, y1, x2, y2 = q[idx[j]], q[idx[j + 1]], q[idx[j + 2]], q[idx[j + 3]]
-    x3, y3, x4, y4 = q[idx[j + 4]], q[idx[j + 5]], q[idx[j + 6]], q[idx[j + 7]]
+    x1, y1, x2, y2 = q[dof(idx, j)], q[dof(idx, j + 1)], q[dof(idx, j + 2)], q[dof(idx, j + 3)]
+    x3, y3, x4, y4 = q[dof(idx, j + 4)], q[dof(idx, j + 5)], q[dof(idx, j + 6)], q[dof(idx, j + 7)]
     span = data[d0 + _M_L]
     if data[d0 + _M_STATIONS] != 0.0:
         h = 0.5 * span
@@ -395,17 +404,17 @@ def mesh_pair_sums(phase, cycle, delta_a, theta, delta, gap, data, d0, mask):
 def apply_mesh_force(force, data, d0, idx, i0, out, aux, a0, delta_a, theta, k, phase, delta, contact):
     """The mesh force F_M [N] on its DOFs (th_pin -R_pin F_M, th_ge +R_ge F_M, y_pin +F_M,
     y_ge -F_M) and the outputs :data:`MESH_AUX` in their order."""
-    out[idx[i0]] -= data[d0 + _M_RPIN] * force
-    out[idx[i0 + 1]] += data[d0 + _M_RGE] * force
+    out[dof(idx, i0)] -= data[d0 + _M_RPIN] * force
+    out[dof(idx, i0 + 1)] += data[d0 + _M_RGE] * force
     dx, dy = data[d0 + _M_LOAX], data[d0 + _M_LOAY]
     if dx == 0.0 and dy == 1.0:  # the paper's line of action y: its expressions, to the bit
-        out[idx[i0 + 2]] += force
-        out[idx[i0 + 3]] -= force
+        out[dof(idx, i0 + 2)] += force
+        out[dof(idx, i0 + 3)] -= force
     else:  # any in-plane line of action d: +F d on the pinion, -F d on the gear
-        out[idx[i0 + 2]] += dy * force
-        out[idx[i0 + 3]] -= dy * force
-        out[idx[i0 + MESH_X_DOFS]] += dx * force
-        out[idx[i0 + MESH_X_DOFS + 1]] -= dx * force
+        out[dof(idx, i0 + 2)] += dy * force
+        out[dof(idx, i0 + 3)] -= dy * force
+        out[dof(idx, i0 + MESH_X_DOFS)] += dx * force
+        out[dof(idx, i0 + MESH_X_DOFS + 1)] -= dx * force
     aux[a0] = delta_a
     aux[a0 + 1] = theta
     aux[a0 + 2] = k
@@ -421,7 +430,7 @@ def mesh_deflection(t, q, v, data, d0, idx, i0, e_run, de_run):
     the runout's transmission error ``e_run`` (rate ``de_run``), which also shifts e_t with the
     teeth (as the mesh phase). With a line of action d = (``loa_x``, ``loa_y``) other than the
     paper's y, the translational part is -d . u_pin + d . u_gear (gear trains)."""
-    ith_p, ith_g, iy_p, iy_g = idx[i0], idx[i0 + 1], idx[i0 + 2], idx[i0 + 3]
+    ith_p, ith_g, iy_p, iy_g = dof(idx, i0), dof(idx, i0 + 1), dof(idx, i0 + 2), dof(idx, i0 + 3)
     rp, rg = data[d0 + _M_RPIN], data[d0 + _M_RGE]
     w = 2.0 * math.pi * data[d0 + _M_FM]
     arg = w * t + data[d0 + _M_TEPHASE]
@@ -436,7 +445,7 @@ def mesh_deflection(t, q, v, data, d0, idx, i0, e_run, de_run):
         delta = rp * q[ith_p] - rg * q[ith_g] - q[iy_p] + q[iy_g] - e_t - e_run
         ddelta = rp * v[ith_p] - rg * v[ith_g] - v[iy_p] + v[iy_g] - de_t - de_run
         return delta, ddelta
-    ix_p, ix_g = idx[i0 + MESH_X_DOFS], idx[i0 + MESH_X_DOFS + 1]
+    ix_p, ix_g = dof(idx, i0 + MESH_X_DOFS), dof(idx, i0 + MESH_X_DOFS + 1)
     delta = (rp * q[ith_p] - rg * q[ith_g] - (dx * q[ix_p] + dy * q[iy_p]) + (dx * q[ix_g] + dy * q[iy_g])
              - e_t - e_run)
     ddelta = (rp * v[ith_p] - rg * v[ith_g] - (dx * v[ix_p] + dy * v[iy_p]) + (dx * v[ix_g] + dy * v[iy_g])

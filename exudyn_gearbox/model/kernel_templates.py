@@ -86,15 +86,17 @@ above, then one row of PLAN_WIDTH integers per term. ``i0`` counts from the star
 (the plan included). The generated dispatchers read it, so one compiled module serves every
 topology made of the same kinds of term."""
 
-OFFSET_MASK = (1 << 40) - 1
-"""The generated dispatcher reads each term's offsets as ``idx[row + k] & OFFSET_MASK``, which
-tells LLVM they are non-negative and bounded (they are far below 2**40) and lets it simplify the
-negative-index handling of the inlined term kernels' ``data[d0 + k]``. Measured 1-3 % faster
-on the paper case's loop, in one process (2026-12-24; docs/architecture.md)."""
+INDEX_MASK = (1 << 40) - 1
+"""Integers read from ``idx`` are used as ``idx[k] & INDEX_MASK``: the dispatcher's offsets of
+each term, and the term kernels' DOF indices (:mod:`~exudyn_gearbox.model.forces`). That tells
+LLVM they are non-negative and bounded (all are far below 2**40), so that ``data[d0 + k]``,
+``q[i]`` and ``out[i]`` need no negative-index handling. Measured on the paper case's loop, in
+one process (2026-12-24; docs/architecture.md): 1-3 % for the offsets, 2.2 % more for the DOF
+indices."""
 
 CONSTANTS = tuple(name for name in list(globals()) if name.startswith("_X_") or name.startswith("PLAN_")) + (
     "STATUS_OK", "STATUS_DIVERGED", "STATUS_PROGRESS", "ZONE_SHIFT", "ZONE_BITS",
-    "EVENT_TOLERANCE", "MAX_EVENTS_PER_STEP", "OFFSET_MASK")
+    "EVENT_TOLERANCE", "MAX_EVENTS_PER_STEP", "INDEX_MASK")
 """Module constants the templates use (imported by the generated module)."""
 
 
