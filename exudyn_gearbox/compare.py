@@ -5,12 +5,16 @@
    :func:`~exudyn_gearbox.model.linearization.linearized_matrices`, both in DOF order. The
    linear parts (mass matrix, link stiffness and damping) come from an Exudyn build without
    the nonlinear-force user function and must agree to round-off; the tangents of the
-   nonlinear forces (Exudyn: forward differences, numpy: central differences) to the accuracy
-   of Exudyn's numerical differentiation.
+   nonlinear forces (both central differences: Exudyn's of its own residual with step 2e-10 m,
+   :mod:`~exudyn_gearbox.backends.exudyn_linear`; numpy's with step 1e-10 m) to the accuracy
+   of the numerical differentiation.
 2. **Undamped eigenfrequencies** of (M, K) from both, by the same routine
    (:func:`~exudyn_gearbox.model.linearization.eigenfrequencies` on the symmetric part of K;
    Exudyn's ``ComputeODE2Eigenvalues`` would hand the non-symmetric tangent to ``eigh``, which
-   reads one triangle only). The rigid-body rotation (one zero eigenvalue) is left out.
+   reads one triangle only). The rigid-body rotation (one zero eigenvalue) is left out. Each
+   mode's difference is set beside its first-order shift from the difference of the two K,
+   df/f = x^T dK x / (2 x^T K x) (:func:`first_order_frequency_shifts`): what the matrix
+   difference explains.
 3. **Time response** with the same integrator and step: Exudyn's RK44 against the numpy RK4
    from the zero state. The mesh stiffness jumps; a jump that falls on a stage time within
    Exudyn's accumulated-time round-off could be taken on different sides by the two backends
@@ -61,13 +65,25 @@ TOLERANCES: dict = {
     # Mass, link stiffness and damping: Exudyn's items are linear with analytic Jacobians,
     # so only round-off separates them from the numpy matrices.
     "matrix_linear_max_rel_diff": 1e-10,
-    # Nonlinear tangents: Exudyn's forward differences with step 2e-11 m have a measured error
-    # of 2.3e-7 (K) and 4.5e-7 (D) of the matrix norm (exudyn_backend.LINEARIZATION_EPSILON);
-    # the bound (the requirement) keeps a factor 2 above the measurement.
+    # Nonlinear tangents, both by central differences (exudyn_linear.LINEARIZATION_SCHEME):
+    # truncation eps^2 f'''/6 in K and round-off ulp(F) / (R eps) in D. Measured on the
+    # default set K 5.4e-11, D 3.2e-8; two_stage K 1.5e-10, D 1.3e-7; flexible D 4.0e-8 (the
+    # round-off of D at eps = 2e-10 m). The requirement, 1e-6, is 8 times above the largest D
+    # (Exudyn's forward differences met it too: K 2.3e-7, D 4.5e-7 on the default set).
     "matrix_max_rel_diff": 1e-6,
-    # Frequencies from matrices that agree to 2.3e-7 (K): the error concentrates in the
-    # bearing-3 contact entries (~1.5e-6 of them), measured 4.4e-7 in the mode they dominate.
+    # Frequencies: first order, df/f = x^T dK x / (2 x^T K x) per mode x; the lowest modes of
+    # a train, whose modal stiffness is small beside K's norm, amplify K's max-norm error
+    # about 20 times (two_stage with forward differences: K 1.7e-7, frequencies 3.7e-6, which
+    # failed). With central differences K agrees to 1.5e-10 and the frequencies to 2.8e-9
+    # (two_stage), 9.4e-11 (default): at that amplification the tolerance stands for a K
+    # error of 5e-8, 300 times the measured one. Each mode's difference is also checked
+    # against 10 times its first-order shift (second-order terms) plus the eigen solver's
+    # round-off, eigenfrequency_roundoff (the check "eigenfrequency_first_order").
     "eigenfrequency_max_rel_diff": 1e-6,
+    # Round-off of scipy's generalized symmetric eigensolver on these matrices, relative to
+    # each frequency: some 1e-14 of lambda_max / lambda_i; the stiff-to-soft ratio of the
+    # shipped sets is at most ~1e3 in lambda, so 1e-11 of f bounds it with margin.
+    "eigenfrequency_roundoff": 1e-11,
     # Same integrator, step, initial state and force kernel: only round-off differs, amplified
     # by the mesh-stiffness jumps; measured ~1e-13.
     "time_response_max_rel_diff": 1e-6,
@@ -99,18 +115,25 @@ def _rel(a: np.ndarray, b: np.ndarray, scale: np.ndarray | None = None) -> float
     return float(np.max(np.abs(a - b)) / ref) if ref > 0 else float(np.max(np.abs(a - b)))
 
 
-def compare_matrices(system, epsilon: float | None = None) -> dict:
+def compare_matrices(system, epsilon: float | None = None, scheme: str | None = None) -> dict:
     """Exudyn's and numpy's linearised (M, K, D) at the static equilibrium, compared.
+
+    ``epsilon`` [m], ``scheme``: Exudyn's differentiation (defaults: central, 2e-10 m;
+    :func:`~exudyn_gearbox.backends.exudyn_linear.linearize`).
 
     Returns a dict with the relative differences (see the module docstring) and the data the
     eigenfrequency comparison needs (under ``"_matrices"``).
     """
-    from exudyn_gearbox.backends.exudyn_backend import LINEARIZATION_EPSILON, build_gearbox
+    from exudyn_gearbox.backends import exudyn_linear
+    from exudyn_gearbox.backends.exudyn_backend import build_gearbox
 
+    scheme = exudyn_linear.LINEARIZATION_SCHEME if scheme is None else scheme
+    if epsilon is None:
+        epsilon = exudyn_linear.LINEARIZATION_EPSILON if scheme == "central" else exudyn_linear.FORWARD_EPSILON
     t0, q0 = static_equilibrium(system)
     v0 = np.zeros(system.n_dof)
     m_np, k_np, c_np = linearized_matrices(system, q0, v0, t0)
-    m_ex, k_ex, d_ex = build_gearbox(system).linearize(q0, v0, t0, epsilon=epsilon)
+    m_ex, k_ex, d_ex = exudyn_linear.linearize(build_gearbox(system), q0, v0, t0, epsilon=epsilon, scheme=scheme)
     # the linear structure alone, at the zero state: its matrices do not depend on the state,
     # and there the finite differences Exudyn takes of an ObjectGenericODE2 (beam shafts) have
     # no round-off from large coordinates (3.8e-7 of D at the static equilibrium, 5e-20 at 0)
@@ -138,7 +161,8 @@ def compare_matrices(system, epsilon: float | None = None) -> dict:
         "matrix_nonlinear_tangent_max_rel_diff": tangent,
         "linearization": {
             "t0_s": float(t0),
-            "epsilon": float(LINEARIZATION_EPSILON if epsilon is None else epsilon),
+            "epsilon": float(epsilon),
+            "scheme": scheme,
             "norm_mass": float(np.max(np.abs(m_np))),
             "norm_stiffness": float(np.max(np.abs(k_np))),
             "norm_damping": float(np.max(np.abs(c_np))),
@@ -150,28 +174,56 @@ def compare_matrices(system, epsilon: float | None = None) -> dict:
     }
 
 
+def first_order_frequency_shifts(mass: np.ndarray, stiffness: np.ndarray, other: np.ndarray) -> np.ndarray:
+    """Per undamped mode of (M, K), ascending, the first-order relative shift of its frequency
+    when K becomes ``other`` [-]: |x^T dK x| / (2 x^T K x) with dK the difference of the
+    symmetric parts (df/f = d lambda / (2 lambda), d lambda = x^T dK x for x^T M x = 1; Rayleigh
+    quotient). The rigid-body mode (lambda ~ 0) gets inf."""
+    from scipy.linalg import eigh
+
+    k_sym = 0.5 * (stiffness + stiffness.T)
+    lam, x = eigh(k_sym, mass)
+    d_k = 0.5 * (other + other.T) - k_sym
+    d_lam = np.einsum("ij,ik,kj->j", x, d_k, x)
+    with np.errstate(divide="ignore"):
+        shift = np.where(np.abs(lam) > 1e-9 * np.max(np.abs(lam)), np.abs(d_lam) / (2.0 * np.abs(lam)), np.inf)
+    return shift
+
+
 def compare_eigenfrequencies(matrices: dict) -> dict:
-    """Undamped eigenfrequencies [Hz] of both (M, K), the rigid-body mode left out."""
+    """Undamped eigenfrequencies [Hz] of both (M, K), the rigid-body mode left out, and each
+    mode's difference beside its first-order shift (:func:`first_order_frequency_shifts`)."""
     m_ex, k_ex, _ = matrices["exudyn"]
     m_np, k_np, _ = matrices["numpy"]
     f_ex = eigenfrequencies(m_ex, k_ex, drop_rigid=False)
     f_np = eigenfrequencies(m_np, k_np, drop_rigid=False)
     # exactly one rigid-body mode: the free rotation of the drive train
     rel = np.abs(f_ex[1:] - f_np[1:]) / f_np[1:]
+    shift = first_order_frequency_shifts(m_np, k_np, k_ex)[1:]
+    allowed = 10.0 * shift + TOLERANCES["eigenfrequency_roundoff"]
     return {
         "eigenfrequency_max_rel_diff": float(np.max(rel)),
+        "eigenfrequency_first_order": {
+            "max_shift": float(np.max(shift)),
+            "max_diff_over_allowed": float(np.max(rel / allowed)),
+            "pass": bool(np.all(rel <= allowed)),
+        },
         "eigenfrequencies_hz": {"exudyn": f_ex[1:].tolist(), "numpy": f_np[1:].tolist()},
         "rigid_mode_hz": {"exudyn": float(f_ex[0]), "numpy": float(f_np[0]),
                           "lowest_elastic_hz": float(f_np[1])},
     }
 
 
-def differentiation_accuracy(system, epsilons=(1e-9, 1e-10, 5e-11, 2e-11, 1e-11, 5e-12)) -> list:
+def differentiation_accuracy(system, epsilons=(1e-9, 1e-10, 5e-11, 2e-11, 1e-11, 5e-12),
+                             scheme: str = "forward") -> list:
     """Exudyn's Jacobian error against the numpy tangents for several differentiation steps.
 
+    ``scheme``: Exudyn's own ``"forward"`` differences (default: the sweep of
+    ``docs/exudyn_backend.md``) or ``"central"`` (:mod:`~exudyn_gearbox.backends.exudyn_linear`).
     Returns ``[{"epsilon", "stiffness", "damping"}]``: max |K_ex - K_np| / max |K_np| and the
     same for D, at the static equilibrium.
     """
+    from exudyn_gearbox.backends import exudyn_linear
     from exudyn_gearbox.backends.exudyn_backend import build_gearbox
 
     t0, q0 = static_equilibrium(system)
@@ -180,7 +232,7 @@ def differentiation_accuracy(system, epsilons=(1e-9, 1e-10, 5e-11, 2e-11, 1e-11,
     gearbox = build_gearbox(system)
     rows = []
     for eps in epsilons:
-        _, k_ex, d_ex = gearbox.linearize(q0, v0, t0, epsilon=eps)
+        _, k_ex, d_ex = exudyn_linear.linearize(gearbox, q0, v0, t0, epsilon=eps, scheme=scheme)
         rows.append({"epsilon": float(eps), "stiffness": _rel(k_ex, k_np),
                      "damping": _rel(d_ex, c_np)})
     return rows
@@ -204,7 +256,7 @@ def jump_clearance(system, result, dt: float) -> dict:
     f_m = system.mesh_frequency
     phase0 = first_mesh_phase(system.params)
     if not any(t.mask_kernel is not None for t in system.terms):  # a train of several meshes: no contact set
-        return {"jumps": 0, "unresolved": 0, "min_distance_s": math.inf, "min_distance_over_dt": math.inf,
+        return {"jumps": 0, "unresolved": 0, "min_distance_s": None, "min_distance_over_dt": None,
                 "note": "not computed: no single tooth-contact set (a gear train with several meshes)"}
     phases = np.asarray(system.mesh_table.nominal_jump_phases, dtype=float)
     t_end = float(result.time[-1])
@@ -468,12 +520,13 @@ def run_comparison(setup, t_end: float = 0.2, dt: float = 1e-5, progress=None) -
         "matrix_linear": max(out["matrix_linear_max_rel_diff"].values()) < tol["matrix_linear_max_rel_diff"],
         "matrix": out["matrix_max_rel_diff"] < tol["matrix_max_rel_diff"],
         "eigenfrequency": out["eigenfrequency_max_rel_diff"] < tol["eigenfrequency_max_rel_diff"],
+        "eigenfrequency_first_order": out["eigenfrequency_first_order"]["pass"],
         "time_response": max(out["time_response_max_rel_diff"].values())
         < out["time_response_tolerance"],
     }
     if out["implicit_vs_rk4"]["pass"] is not None:
         checks["implicit_vs_rk4"] = out["implicit_vs_rk4"]["pass"]
-    if not clearance > tol["jump_clearance_min_s"]:
+    if clearance is not None and not clearance > tol["jump_clearance_min_s"]:  # None: no contact set
         warnings.append(
             f"a mesh-stiffness jump lies {clearance:.3g} s from an RK4 stage time (dt = {dt:.3g} s):"
             " the two backends may take it on different sides; choose a step whose stage grid"

@@ -214,6 +214,7 @@ def make_result(system, time, rows: dict, outputs: ResolvedOutputs, metadata: di
     (the shaft angles and speeds) are computed here from ``time``, for every backend and method
     (:func:`~exudyn_gearbox.model.kinematics.nominal_rows`).
     """
+    from exudyn_gearbox.frequencies import named_frequencies
     from exudyn_gearbox.model.kinematics import nominal_rows
     from exudyn_gearbox.parameters.document import DOCUMENT_FORMAT, parameters_document
     from exudyn_gearbox.results import SimulationResult, package_versions, source_commit
@@ -237,6 +238,7 @@ def make_result(system, time, rows: dict, outputs: ResolvedOutputs, metadata: di
         "input_speed_hz": system.input_speed,
         "output_speed_hz": system.output_speed,
         "bearing_frequencies_hz": system.bearing_frequencies(),
+        "named_frequencies_hz": named_frequencies(system).as_dict(),  # exudyn_gearbox/frequencies.py
         "channels": channel_metadata(outputs.channels),
         "store_every": outputs.store_every,
     }

@@ -29,9 +29,10 @@ and returns plain numbers, lists and dicts, so that the report can store the res
 
 Diagnostics (issue 14; see ``docs/analysis.md``):
 
-* :func:`candidate_frequencies`, :func:`characteristic_frequencies`: the named frequencies of a
-  run (shaft speeds, each bearing's FTF, BPFO, BPFI, BSF, 2 BSF, the step-grid beat) from its
-  metadata; :func:`unresolved_pairs`: which of them a spectrum cannot separate.
+* :func:`candidate_frequencies`, :func:`characteristic_frequencies`, :func:`named_candidates`:
+  the named frequencies of a run (shaft speeds, each bearing's FTF, BPFO, BPFI, BSF, 2 BSF, the
+  step-grid beat) from its registry (:mod:`exudyn_gearbox.frequencies`, in its metadata);
+  :func:`unresolved_pairs`: which of them a spectrum cannot separate.
 * :func:`detection_factor`, :func:`local_floor`: the false-alarm threshold of a line detector
   (:func:`find_lines` with ``p_fa``).
 * :func:`analytic_band`, :func:`envelope_spectrum`: Hilbert envelope of a band and its
@@ -83,6 +84,7 @@ from exudyn_gearbox.analysis.sidebands import (
     characteristic_frequencies,
     identify_sidebands,
     name_frequency,
+    named_candidates,
     sideband_amplitude_at,
     step_grid_beat,
     unresolved_pairs,
@@ -101,8 +103,9 @@ __all__ = [
     "DIAGNOSIS_SCHEMA", "OrderAnalysis", "OrderLine", "OrderSpectrum", "VARIABLE_STEP_SOLVERS", "analytic_band",
     "candidate_frequencies", "channel_unit", "characteristic_frequencies", "classify_trend", "detection_factor",
     "diagnose", "dominant_order", "envelope_spectrum", "fast_kurtogram", "find_lines", "identify_sidebands",
-    "line_amplitude", "local_floor", "local_peaks_per_revolution", "name_frequency", "noise_floor", "observed_order",
-    "orbit_axes", "order_spectrum", "parse_band", "plot_diagnosis", "public", "resample_at_angle",
+    "line_amplitude", "local_floor", "local_peaks_per_revolution", "name_frequency", "named_candidates",
+    "noise_floor", "observed_order", "orbit_axes", "order_spectrum", "parse_band", "plot_diagnosis", "public",
+    "resample_at_angle",
     "sideband_amplitude_at", "spectral_kurtosis", "star_discrepancy", "step_grid_beat", "synchronous_residual",
     "track_orders", "unresolved_pairs",
 ]

@@ -16,6 +16,7 @@ from exudyn_gearbox.analysis.sidebands import (
     name_frequency,
     unresolved_pairs,
 )
+from exudyn_gearbox.frequencies import registry_of_metadata
 from exudyn_gearbox.outputs import unit_by_prefix
 
 
@@ -68,8 +69,8 @@ def _named_lines(lines, carriers, candidates, tol, unit, f_r1, harmonics: int = 
     candidates with f_m would otherwise explain by chance.
     """
     out = []
+    f_c = min(carriers.values()) if carriers else 0.0  # the slowest mesh: its harmonics reach highest
     for ln in lines:
-        f_c = max(carriers.values()) if carriers else 0.0
         max_k = max(3, int(ln["freq_hz"] / f_c) + 1) if f_c > 0 else 3
         names = []
         if harmonics:
@@ -158,7 +159,7 @@ def diagnose(
     x = np.asarray(result[channel][keep], float)
     freqs = characteristic_frequencies(meta)
     carriers, cands = freqs["carriers"], freqs["candidates"]
-    f_r1 = meta.get("input_speed_hz")
+    f_r1 = registry_of_metadata(meta).get("f_r1")  # the input shaft's speed: the order of a line
     tol = 0.5 * res
     named = dict(carriers, **cands)
     f_lo = 2.5 * res  # above the DC bin's leakage
@@ -182,14 +183,14 @@ def diagnose(
         "sidebands": [],
         "envelope": None,
     }
-    f_m = carriers.get("f_m")
-    for k in (1, 2):
+    for (mesh, f_m), k in ((item, k) for item in carriers.items() for k in (1, 2)):
         if not f_m or k * f_m + 0.45 * f_m >= fs / 2.0:
             continue
-        sb = identify_sidebands(spec, k * f_m, cands, max_order=5, band=0.45 * f_m)
+        others = {name: f for name, f in carriers.items() if name != mesh}  # a train's other meshes
+        sb = identify_sidebands(spec, k * f_m, dict(cands, **others), max_order=5, band=0.45 * f_m)
         out["sidebands"].append(
             {
-                "carrier": "f_m" if k == 1 else f"{k} f_m",
+                "carrier": mesh if k == 1 else f"{k} {mesh}",
                 "carrier_hz": sb["carrier_hz"],
                 "carrier_amplitude": sb["carrier_amplitude"],
                 "threshold": sb["threshold"],
@@ -219,7 +220,7 @@ def diagnose(
             if x.size < 512:
                 raise GearboxError(f"only {x.size} samples after the transient: the kurtogram needs >= 512; "
                                    "give the band (LOW-HIGH) or a shorter transient")
-            faults = [f for name, f in cands.items() if name != "step-grid beat"]
+            faults = [f for name, f in cands.items() if not name.startswith("step-grid beat")]
             min_bw = 2.0 * max(faults) if faults else 0.0
             kg = fast_kurtogram(x, fs, min_bandwidth=min_bw)
             kurtogram = dict(kg["best"], min_bandwidth_hz=min_bw, levels=len(kg["levels"]))
@@ -306,7 +307,8 @@ def plot_diagnosis(result, diagnosis: dict, path, force: bool = False, dpi: int 
     ax.set_title(f"{ch}, sampled at {d['sample_rate_hz']:.6g} Hz; analysed {d['t_start_s']:.3g} ... "
                  f"{d['t_end_s']:.3g} s", fontsize=10)
     ax.grid(alpha=0.3)
-    f_m = named.get("f_m")
+    meshes = {k: v for k, v in named.items() if k == "f_m" or k.startswith("f_m(")}  # the carriers
+    f_m = next(iter(meshes.values()), None)
     span = 5.0 / f_m if f_m else 0.01 * (float(t[-1]) - float(t[0]))
     zoom = t >= float(t[-1]) - span
     ax = axes[1]
@@ -329,10 +331,11 @@ def plot_diagnosis(result, diagnosis: dict, path, force: bool = False, dpi: int 
     ax.semilogy(spec.frequency[shown], amp[shown], lw=0.6, color="C0", label="amplitude spectrum")
     ax.set_title(f"amplitude spectrum ({d['window'].capitalize()} window, "
                  f"{d['frequency_resolution_hz']:.4g} Hz bins)", fontsize=10)
-    if f_m:
-        for k in range(1, int(f_max // f_m) + 1):
-            ax.axvline(k * f_m, color="0.4", ls=":", lw=0.8, label=f"k f$_m$, f$_m$ = {f_m:.5g} Hz"
-                       if k == 1 else None)
+    for i, (mesh, f_mesh) in enumerate(meshes.items()):
+        tex = "f$_m$" + mesh[3:]
+        for k in range(1, int(f_max // f_mesh) + 1):
+            ax.axvline(k * f_mesh, color=f"{0.4 + 0.2 * (i % 2):.1f}", ls=(":", "--", "-.")[i % 3], lw=0.8,
+                       label=f"k {tex}, {tex} = {f_mesh:.5g} Hz" if k == 1 else None)
     if env:
         lo, hi = env["band_hz"]
         ax.axvspan(lo, hi, color="C1", alpha=0.15, label="envelope band"
@@ -351,7 +354,7 @@ def plot_diagnosis(result, diagnosis: dict, path, force: bool = False, dpi: int 
     if env:
         ax = axes[3]
         es = d["_envelope_spectrum"]
-        markers = {k: v for k, v in named.items() if k != "f_m"}
+        markers = {k: v for k, v in named.items() if k not in meshes}
         faults = [v for v in markers.values()]
         e_max = min(env["search_hz"][1], max(3.5 * max(faults), 5.0 * es.resolution) if faults else env["search_hz"][1])
         sel = (es.frequency <= e_max) & (es.frequency >= env["search_hz"][0])

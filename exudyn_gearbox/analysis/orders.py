@@ -36,9 +36,10 @@ Lines are found as in ``analyze`` (:func:`~exudyn_gearbox.analysis.lines.find_li
 maximum standing the false-alarm factor above a running median, Hann leakage dropped) between
 2.5 bins and ``max_order``, and named from the run's metadata: with the reference
 ``angle_input`` (``angle_output``) every named frequency of the run (f_m, f_r1, f_r2, each
-bearing's FTF, BPFO, BPFI, BSF, 2 BSF) is divided by f_r1 (f_r2): the mesh order is the teeth
-of the reference shaft's gear. The step-grid beat is a frequency, not an order, and is not
-named; a reference of another name gets no names.
+bearing's FTF, BPFO, BPFI, BSF, 2 BSF; a train's by part, :mod:`exudyn_gearbox.frequencies`) is
+divided by f_r1 (f_r2), with ``angle_<shaft>`` by that shaft's f_r(<shaft>): the mesh order is
+the teeth of the reference shaft's gear. The step-grid beat is a frequency, not an order, and
+is not named; a reference of another name gets no names.
 
 References
 ----------
@@ -77,8 +78,10 @@ turns very slowly somewhere needs many samples per revolution (step 2 of the mod
 MIN_REVOLUTIONS = 4.0
 """Fewest revolutions of the reference an order spectrum is taken over [-] (resolution 0.25)."""
 
-NAMED_REFERENCES = {"angle_input": "input_speed_hz", "angle_output": "output_speed_hz"}
-"""Reference channels whose orders are named, and the metadata key of their shaft speed."""
+NAMED_REFERENCES = {"angle_input": "f_r1", "angle_output": "f_r2"}
+"""Reference channels whose orders are named, and the registry name of their shaft speed
+(:mod:`exudyn_gearbox.frequencies`); a reference ``angle_<shaft>`` of another shaft is named by
+``f_r(<shaft>)`` where the run's registry has it."""
 
 
 # --- the resampling and the order spectrum ---------------------------------------------------
@@ -258,15 +261,18 @@ def named_orders(metadata: dict, reference: str) -> dict:
     [cycles per revolution]; both empty for a reference not in :data:`NAMED_REFERENCES` or a
     run whose metadata lacks its shaft speed."""
     from exudyn_gearbox.analysis.sidebands import characteristic_frequencies
+    from exudyn_gearbox.frequencies import registry_of_metadata
 
-    key = NAMED_REFERENCES.get(reference)
-    f_ref = (metadata or {}).get(key) if key else None
+    key = NAMED_REFERENCES.get(reference) or (f"f_r({reference[len('angle_'):]})"
+                                              if reference.startswith("angle_") else None)
+    f_ref = registry_of_metadata(metadata).get(key) if key else None
     if not f_ref:
         return {"carriers": {}, "candidates": {}}
     freqs = characteristic_frequencies(metadata)
     return {
         "carriers": {name: f / f_ref for name, f in freqs["carriers"].items()},
-        "candidates": {name: f / f_ref for name, f in freqs["candidates"].items() if name != "step-grid beat"},
+        "candidates": {name: f / f_ref for name, f in freqs["candidates"].items()
+                       if not name.startswith("step-grid beat")},
     }
 
 

@@ -244,53 +244,83 @@ def step_grid_beat(mesh_frequency: float, dt: float, max_denominator: int = 10**
 VARIABLE_STEP_SOLVERS = ("radau", "bdf")
 
 
+def named_candidates(entries, two_bsf: bool = False) -> dict:
+    """Named frequencies [Hz] a line or a sideband spacing may match, from registry entries
+    (:class:`~exudyn_gearbox.frequencies.NamedFrequency`): the shafts' by their names, the
+    bearings' merged where equal.
+
+    Bearings with identical frequencies (1 and 2, 3 and 4 in the shipped sets) are merged into
+    one name: ``"BPFO 1,2"`` of paper names, ``"BPFO(1,2)"`` of part-named entries. With
+    ``two_bsf`` each bearing also gets ``"2 BSF j"`` (``"2 BSF(j)"``): a ball defect strikes both
+    races once per ball revolution, so its repetition rate is 2 BSF.
+    """
+    out = {e.name: float(e.hz) for e in entries if e.kind == "shaft"}
+    merged: dict[tuple[str, float], list[str]] = {}
+    paper = True
+    by_label: dict[str, dict] = {}
+    for e in entries:
+        if e.kind == "bearing":
+            by_label.setdefault(e.part, {})[e.line] = e.hz
+            paper = e.paper
+    keys = ("ftf", "bpfo", "bpfi", "bsf") + (("2bsf",) if two_bsf else ())
+    for label, freqs in by_label.items():
+        for key in keys:
+            if (key if key != "2bsf" else "bsf") not in freqs:
+                continue
+            f = 2.0 * freqs["bsf"] if key == "2bsf" else freqs[key]
+            merged.setdefault((key, round(f, 9)), []).append(label)
+    for (key, f), labels in merged.items():
+        line = "2 BSF" if key == "2bsf" else key.upper()
+        out[f"{line} {','.join(labels)}" if paper else f"{line}({','.join(labels)})"] = float(f)
+    return out
+
+
 def candidate_frequencies(f_r1: float, f_r2: float, bearing_freqs: list[dict], two_bsf: bool = False) -> dict:
     """Named frequencies [Hz] a line or a sideband spacing may match: shaft speeds and bearing lines.
 
     ``bearing_freqs`` is one ``{ftf, bpfo, bpfi, bsf}`` dict [Hz] per bearing (the run's
-    ``metadata["bearing_frequencies_hz"]``). Bearings with identical frequencies (1 and 2, 3 and
-    4 in the shipped sets) are merged into one name such as ``"BPFO 1,2"``. With ``two_bsf``
-    each bearing also gets ``"2 BSF j"``: a ball defect strikes both races once per ball
-    revolution, so its repetition rate is 2 BSF.
+    ``metadata["bearing_frequencies_hz"]``), labelled 1, 2, ...; the names as
+    :func:`named_candidates` gives them for the paper names (``"BPFO 1,2"``, ``"2 BSF 3"``).
     """
-    out = {"f_r1": float(f_r1), "f_r2": float(f_r2)}
-    merged: dict[tuple[str, float], list[int]] = {}
-    keys = ("ftf", "bpfo", "bpfi", "bsf") + (("2bsf",) if two_bsf else ())
-    for j, freqs in enumerate(bearing_freqs):
-        for key in keys:
-            f = 2.0 * freqs["bsf"] if key == "2bsf" else freqs[key]
-            merged.setdefault((key, round(f, 9)), []).append(j + 1)
-    for (key, f), labels in merged.items():
-        label = "2 BSF" if key == "2bsf" else key.upper()
-        out[f"{label} {','.join(str(j) for j in labels)}"] = float(f)
-    return out
+    from exudyn_gearbox.frequencies import registry_of_metadata
+
+    registry = registry_of_metadata({"input_speed_hz": f_r1, "output_speed_hz": f_r2,
+                                     "bearing_frequencies_hz": bearing_freqs})
+    return named_candidates(registry.entries, two_bsf)
 
 
 def characteristic_frequencies(metadata: dict) -> dict:
     """The named frequencies of a saved run, from its metadata [Hz].
 
-    Returns ``{"carriers": {"f_m": ...}, "candidates": {...}, "step_grid_beat_hz": ...}``:
-    ``candidates`` holds f_r1, f_r2, every bearing's FTF, BPFO, BPFI, BSF and 2 BSF
-    (:func:`candidate_frequencies`) and, for a fixed-step solver, ``"step-grid beat"``
-    (:func:`step_grid_beat` of f_m and ``dt_s``). Whatever the metadata lacks is left out, so
-    a hand-made result with no metadata gives empty dicts.
+    Read from the run's registry (:func:`exudyn_gearbox.frequencies.registry_of_metadata`, the
+    older metadata keys for a file without it), as the paper names where the gearbox has them
+    (the paper's set, a one-stage train), otherwise part-named (a train of several meshes).
+    Returns ``{"carriers": {...}, "candidates": {...}, "step_grid_beat_hz": ...}``:
+    ``carriers`` the mesh frequencies (``"f_m"``, or ``"f_m(stage1)"``, ``"f_m(stage2)"`` ...),
+    ``candidates`` the shaft speeds (f_r1, f_r2, or ``f_r(<shaft>)``), every bearing's FTF,
+    BPFO, BPFI, BSF and 2 BSF (:func:`named_candidates`) and, for a fixed-step solver, the
+    step-grid beat of each mesh (:func:`step_grid_beat` of its f_m and ``dt_s``: ``"step-grid
+    beat"``, or ``"step-grid beat(<mesh>)"`` for several meshes; ``step_grid_beat_hz`` is the
+    first mesh's). Whatever the metadata lacks is left out, so a hand-made result with no
+    metadata gives empty dicts.
     """
+    from exudyn_gearbox.frequencies import registry_of_metadata
+
     meta = metadata or {}
-    f_m = meta.get("mesh_frequency_hz")
-    f_r1 = meta.get("input_speed_hz")
-    f_r2 = meta.get("output_speed_hz")
-    carriers = {"f_m": float(f_m)} if f_m else {}
-    cands: dict = {}
-    if f_r1 and f_r2:
-        cands = candidate_frequencies(f_r1, f_r2, meta.get("bearing_frequencies_hz") or [], two_bsf=True)
-    elif f_r1:
-        cands = {"f_r1": float(f_r1)}
+    shown = registry_of_metadata(meta).display()
+    meshes = [e for e in shown if e.kind == "mesh" and e.hz]
+    carriers = {e.name: float(e.hz) for e in meshes}
+    cands = named_candidates([e for e in shown if e.kind != "mesh" and (e.hz or e.kind == "bearing")],
+                             two_bsf=True)
     beat = None
     dt = meta.get("dt_s")
-    if f_m and dt and str(meta.get("solver", "rk4")) not in VARIABLE_STEP_SOLVERS:
-        beat = step_grid_beat(float(f_m), float(dt))
-        if beat is not None:
-            cands["step-grid beat"] = float(beat)
+    if dt and str(meta.get("solver", "rk4")) not in VARIABLE_STEP_SOLVERS:
+        for i, e in enumerate(meshes):
+            b = step_grid_beat(float(e.hz), float(dt))
+            if b is not None:
+                cands["step-grid beat" if len(meshes) == 1 else f"step-grid beat({e.part})"] = float(b)
+            if i == 0:
+                beat = b
     return {"carriers": carriers, "candidates": cands, "step_grid_beat_hz": beat}
 
 

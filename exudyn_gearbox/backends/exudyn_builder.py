@@ -351,7 +351,8 @@ class ExudynGearbox:
         -------
         (M, K, D)
             Mass, tangent stiffness and tangent damping (n x n each) in DOF order, the
-            tangents of the nonlinear forces by Exudyn's forward differences with step
+            tangents of the nonlinear forces by central differences of Exudyn's residual
+            (:data:`~exudyn_gearbox.backends.exudyn_linear.LINEARIZATION_SCHEME`) with step
             :data:`~exudyn_gearbox.backends.exudyn_linear.LINEARIZATION_EPSILON`.
         """
         return exudyn_linear.linearize(self, q, v, t, epsilon)

@@ -52,6 +52,7 @@ from exudyn_gearbox.model.gearbox import (
     rigid_shaft,
     rotor_inertia,
 )
+from exudyn_gearbox.model.kinematics import NOMINAL_CHANNELS, shaft_channels, train_shaft_ratios, with_nominal_channels
 from exudyn_gearbox.model.system import GearboxSystem, _hertz_constants, pair_physics
 from exudyn_gearbox.parameters.options import ModelOptions
 from exudyn_gearbox.parameters.train_kinematics import (
@@ -115,10 +116,26 @@ class TrainSystem(GearboxSystem):
         return {name: m["kinematics"].mesh_frequency for name, m in self.meshes.items()}
 
     @cached_property
+    def _paper_labels(self) -> bool:
+        """Whether the train keeps today's labels (one mesh, two shafts: :func:`_labels`)."""
+        return _labels(self.params)["drive"] == "f1"
+
+    @cached_property
+    def nominal_shaft_ratios(self) -> dict:
+        """Label of each shaft's nominal channels -> speed over the input speed [-]
+        (:func:`~exudyn_gearbox.model.kinematics.train_shaft_ratios`; today's ``input`` and
+        ``output`` for a train with today's labels)."""
+        return train_shaft_ratios(self.params, paper_labels=self._paper_labels)
+
+    @cached_property
     def channels(self):
-        """The assembly's channels (the nominal shaft channels of the paper's two shafts,
-        ``angle_input`` ..., are not built for trains yet)."""
-        return tuple(self.assembly.channels)
+        """The assembly's channels, then the nominal shaft channels: today's ``angle_input``,
+        ``angle_output``, ``speed_input``, ``speed_output`` for a train with today's labels, else
+        ``angle_<shaft>``, ``speed_<shaft>`` per shaft, signed (:mod:`~exudyn_gearbox.model.
+        kinematics`)."""
+        ratios = self.nominal_shaft_ratios
+        nominal = NOMINAL_CHANNELS if self._paper_labels else shaft_channels(ratios)
+        return with_nominal_channels(self.assembly.channels, nominal)
 
     @property
     def aligned_refusal(self) -> str | None:

@@ -76,6 +76,15 @@ def line_frequency(name: str, bearing: int, metadata: dict, shaft: str = "f_r1")
     return parse_line(text).value(metadata)
 
 
+def bearing_lines(metadata: dict, bearing: int) -> dict:
+    """``{"ftf", "bpfo", "bpfi", "bsf"}`` [Hz] of bearing ``bearing`` from a run's registry of
+    named frequencies (:func:`exudyn_gearbox.frequencies.registry_of_metadata`)."""
+    from exudyn_gearbox.frequencies import BEARING_LINES, registry_of_metadata
+
+    registry = registry_of_metadata(metadata)
+    return {line: registry[f"{line}_{bearing}"] for line in BEARING_LINES}
+
+
 def fault_parameters(setup, location: str | None, bearing: int = 1, angle: float | None = None,
                      te_amplitude: float | None = 1e-6, t_end: float = 1.2, **spall):
     """The run setup ``setup`` with a spall on bearing ``bearing`` (1-based; None: healthy), at
@@ -138,10 +147,11 @@ def impulse_spacing(x: np.ndarray, fs: float, band: tuple[float, float], rate_hz
 def envelope_of(result, channel: str, band=(2000.0, 6000.0), t_start: float = 0.2):
     """Squared envelope spectrum of ``channel`` in ``band`` [Hz] after ``t_start`` [s]."""
     from exudyn_gearbox.analysis.envelope import envelope_spectrum
+    from exudyn_gearbox.frequencies import registry_of_metadata
 
     keep = result.time >= t_start - 1e-12
     return envelope_spectrum(np.asarray(result[channel][keep]), result.sample_rate, band, channel=channel,
-                             input_speed=float(result.metadata["input_speed_hz"]), t_start=t_start)
+                             input_speed=registry_of_metadata(result.metadata)["f_r1"], t_start=t_start)
 
 
 def evaluate(result, location: str, bearing: int = 1, shaft: str = "f_r1", band=(2000.0, 6000.0),
@@ -164,7 +174,7 @@ def evaluate(result, location: str, bearing: int = 1, shaft: str = "f_r1", band=
     channel = f"a_r{bearing}"
     meta = result.metadata
     ses = envelope_of(result, channel, band, t_start)
-    f_max = 6.0 * max(meta["bearing_frequencies_hz"][bearing - 1].values())
+    f_max = 6.0 * max(bearing_lines(meta, bearing).values())
     n_bins = int(np.count_nonzero((ses.frequency > 0) & (ses.frequency <= f_max)))
     threshold = detection_factor(n_bins, 1e-3)
     floor = local_floor(ses.amplitude, 50)
@@ -218,7 +228,7 @@ def run_fault_cases(setup, bearing: int = 1, locations=("outer", "inner", "ball"
         out[location]["healthy"] = evaluate(healthy, location, bearing, shaft)
         if progress:
             progress((k + 1) / len(locations))
-    out["frequencies"] = dict(healthy.metadata["bearing_frequencies_hz"][bearing - 1], fr=f_r)
+    out["frequencies"] = dict(bearing_lines(healthy.metadata, bearing), fr=f_r)
     return out
 
 
@@ -297,10 +307,11 @@ def evaluate_crack(result, healthy, shaft: str = "f_r1", channel: str = "a_r1", 
         ``pass``.
     """
     from exudyn_gearbox.analysis.lines import detection_factor
+    from exudyn_gearbox.frequencies import registry_of_metadata
 
     meta = result.metadata
-    f_r = float(meta["input_speed_hz" if shaft == "f_r1" else "output_speed_hz"])
-    f_m = float(meta["mesh_frequency_hz"])
+    registry = registry_of_metadata(meta)
+    f_r, f_m = registry[shaft], registry["f_m"]
     spec, spec_h = result.spectrum(channel, t_start=t_start), healthy.spectrum(channel, t_start=t_start)
     threshold = detection_factor(int(np.count_nonzero(spec.frequency <= 3.0 * f_m)), 1e-3)
     lines = _lines_of(spec, CRACK_EXPECTED["lines"], shaft, meta, spec_h)

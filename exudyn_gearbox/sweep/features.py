@@ -23,10 +23,14 @@ name                value                                                  unit
 ``line:<f>``        amplitude of the spectral line at frequency <f>        channel's
 ==================  =====================================================  ===============
 
-A line feature names its frequency as ``line:[k*]name[+-[j*]name]``, ``name`` one of ``f_r1``,
-``f_r2``, ``f_m``, ``bpfo_N``, ``bpfi_N``, ``bsf_N``, ``ftf_N`` (N: bearing label), k and j
-positive integers: ``line:f_m``, ``line:2*f_m``, ``line:f_m+f_r1``, ``line:2*f_m-3*f_r2``,
-``line:bpfo_1``. The frequencies come from the run's metadata (the system's); the amplitude is
+A line feature names its frequency as ``line:[k*]name[+-[j*]name ...]``, k and j positive
+integers, each ``name`` one of the gearbox's named frequencies (:mod:`exudyn_gearbox.frequencies`):
+``f_r(<shaft>)``, ``f_m(<mesh>)``, ``BPFO(<bearing>)``, ``BPFI(...)``, ``BSF(...)``, ``FTF(...)``,
+``f_r1``, ``f_r2`` for every gearbox, and ``f_m``, ``bpfo_N``, ``bpfi_N``, ``bsf_N``, ``ftf_N``
+(N: bearing label) for the paper's set and a one-stage train; a bearing line in either case:
+``line:f_m``, ``line:2*f_m``, ``line:f_m+f_r1``, ``line:2*f_m-3*f_r2``, ``line:bpfo_1``,
+``line:f_m(stage2)``, ``line:2*f_m(stage1)-f_r(input)``. The frequencies come from the run's
+metadata (its registry, ``named_frequencies_hz``; the older keys in a file without it); the amplitude is
 read as the validation report reads line amplitudes: the Hann amplitude spectrum of the channel
 from ``transient`` on (:func:`exudyn_gearbox.signal.amplitude_spectrum`), then
 :func:`exudyn_gearbox.analysis.line_amplitude` (largest bin within +-2 bins, scalloping
@@ -57,8 +61,9 @@ from exudyn_gearbox.errors import ParameterError
 
 _LINE_NAMES = ("f_r1", "f_r2", "f_m")
 _BEARING_KINDS = ("bpfo", "bpfi", "bsf", "ftf")
-_TERM = r"(?:(\d+)\*)?([a-z0-9_]+)"
-_LINE_RE = re.compile(rf"^{_TERM}(?:([+-]){_TERM})?$")
+_NAME = r"[A-Za-z_][A-Za-z0-9_]*(?:\([A-Za-z0-9_-]+\))?"
+_TERM_RE = re.compile(rf"([+-])?(?:(\d+)\*)?({_NAME})")
+_PART_RE = re.compile(r"^(f_r|f_m|ftf|bpfo|bpfi|bsf)\([A-Za-z0-9_-]+\)$", re.IGNORECASE)
 #: Fewest samples a spectral (line) feature accepts (as :func:`amplitude_spectrum`).
 MIN_SPECTRUM_SAMPLES = 16
 
@@ -134,54 +139,71 @@ class LineFrequency:
     terms: tuple  # ((coefficient, name), ...), the sign in the coefficient
 
     def value(self, metadata: dict) -> float:
-        """The frequency [Hz] from a run's metadata."""
-        return float(sum(k * named_frequency(name, metadata) for k, name in self.terms))
+        """The frequency [Hz] from a run's metadata (its registry of named frequencies)."""
+        from exudyn_gearbox.frequencies import registry_of_metadata
+
+        registry = registry_of_metadata(metadata)
+        return float(sum(k * named_frequency(name, metadata, registry) for k, name in self.terms))
 
 
-def named_frequency(name: str, metadata: dict) -> float:
-    """f_r1, f_r2, f_m, or a bearing's BPFO / BPFI / BSF / FTF [Hz] from a run's metadata."""
-    keys = {"f_r1": "input_speed_hz", "f_r2": "output_speed_hz", "f_m": "mesh_frequency_hz"}
-    if name in keys:
-        return float(metadata[keys[name]])
-    kind, _, label = name.partition("_")
-    return float(metadata["bearing_frequencies_hz"][int(label) - 1][kind])
+def named_frequency(name: str, metadata: dict, registry=None) -> float:
+    """The frequency [Hz] of a registry name (``f_m``, ``f_r1``, ``bpfo_1``, ``f_m(stage2)``,
+    ``f_r(middle)``, ``BPFO(3)``: :mod:`exudyn_gearbox.frequencies`) from a run's metadata; a
+    one-line ParameterError listing the run's names if it has none of that name."""
+    from exudyn_gearbox.frequencies import registry_of_metadata
+
+    return (registry if registry is not None else registry_of_metadata(metadata))[name]
 
 
-def _check_name(name: str, feature: str, n_bearings: int | None) -> None:
-    if name in _LINE_NAMES:
-        return
+def _check_name(name: str, feature: str, n_bearings: int | None, names=None) -> None:
+    """Refuse a name of none of the grammar's forms, a bearing label beyond ``n_bearings``, and
+    (``names`` given) a name the gearbox does not have."""
+    from exudyn_gearbox.frequencies import canonical_name
+
     kind, sep, label = name.partition("_")
-    if kind in _BEARING_KINDS and sep and label.isdigit():
+    if kind.lower() in _BEARING_KINDS and sep and label.isdigit():
         if n_bearings is not None and not 1 <= int(label) <= n_bearings:
             raise ParameterError(f"feature {feature!r}: bearing {label} does not exist (bearings 1-{n_bearings})")
-        return
-    raise ParameterError(f"feature {feature!r}: unknown frequency {name!r}; names are "
-                         f"{', '.join(_LINE_NAMES)}, {', '.join(k + '_N' for k in _BEARING_KINDS)} (N: bearing)")
+    elif not (name in _LINE_NAMES or _PART_RE.match(name)):
+        raise ParameterError(f"feature {feature!r}: unknown frequency {name!r}; names are "
+                             f"{', '.join(_LINE_NAMES)}, {', '.join(k + '_N' for k in _BEARING_KINDS)} "
+                             "(N: bearing), f_r(<shaft>), f_m(<mesh>), BPFO(<bearing>) ...")
+    if names is not None and canonical_name(name) not in names:
+        raise ParameterError(f"feature {feature!r}: unknown frequency {name!r}; the names of this gearbox are "
+                             f"{', '.join(names)}")
 
 
-def parse_line(text: str, feature: str | None = None, n_bearings: int | None = None) -> LineFrequency:
-    """Parse the part after ``line:`` (``2*f_m-f_r1``) into a :class:`LineFrequency`."""
+def parse_line(text: str, feature: str | None = None, n_bearings: int | None = None,
+               names=None) -> LineFrequency:
+    """Parse the part after ``line:`` (``2*f_m-f_r1``, ``2*f_m(stage1)-f_r(input)``) into a
+    :class:`LineFrequency`; ``names``: the registry names the gearbox has (None: any name of
+    the grammar's forms)."""
     feature = feature or f"line:{text}"
-    m = _LINE_RE.match(text.replace(" ", ""))
-    if not m:
-        raise ParameterError(f"feature {feature!r}: expected line:[k*]name[+-[j*]name], e.g. line:2*f_m+f_r1")
-    k1, n1, sign, k2, n2 = m.groups()
-    terms = [(int(k1 or 1), n1)]
-    if sign:
-        terms.append(((1 if sign == "+" else -1) * int(k2 or 1), n2))
+    text = text.replace(" ", "")
+    terms, at = [], 0
+    for m in _TERM_RE.finditer(text):
+        if m.start() != at or (m.group(1) is None) != (at == 0):
+            break
+        sign, k, name = m.groups()
+        terms.append(((-1 if sign == "-" else 1) * int(k or 1), name))
+        at = m.end()
+    if not terms or at != len(text):
+        raise ParameterError(f"feature {feature!r}: expected line:[k*]name[+-[j*]name ...], e.g. line:2*f_m+f_r1 "
+                             "or line:f_m(stage2)-f_r(middle)")
     for k, name in terms:
         if k == 0:
             raise ParameterError(f"feature {feature!r}: coefficients must be >= 1")
-        _check_name(name, feature, n_bearings)
+        _check_name(name, feature, n_bearings, names)
     return LineFrequency(tuple(terms))
 
 
-def parse_feature(name: str, n_bearings: int | None = None):
-    """The :class:`Feature` or :class:`LineFrequency` of a feature name; error if unknown."""
+def parse_feature(name: str, n_bearings: int | None = None, names=None):
+    """The :class:`Feature` or :class:`LineFrequency` of a feature name; error if unknown
+    (``names``: the registry names a line feature may use, :func:`parse_line`)."""
     if not isinstance(name, str):
         raise ParameterError(f"feature {name!r}: must be a string")
     if name.startswith("line:"):
-        return parse_line(name[len("line:"):], name, n_bearings)
+        return parse_line(name[len("line:"):], name, n_bearings, names)
     if name not in FEATURES:
         known = ", ".join(sorted(FEATURES))
         raise ParameterError(f"feature {name!r} is not registered; known: {known}, line:<frequency>")
@@ -199,10 +221,12 @@ def columns(features, channels) -> list[str]:
     return [f"{ch}:{f}" for ch in channels for f in features if applies(f, ch)]
 
 
-def check_features(features, channels, n_samples: int, n_bearings: int) -> None:
-    """Refuse features no channel gives, bad bearing labels, and line features on too few samples."""
+def check_features(features, channels, n_samples: int, n_bearings: int, names=None) -> None:
+    """Refuse features no channel gives, bad bearing labels or frequency names (``names``: the
+    gearbox's registry names, :func:`exudyn_gearbox.frequencies.named_frequencies`), and line
+    features on too few samples."""
     for name in features:
-        parsed = parse_feature(name, n_bearings)
+        parsed = parse_feature(name, n_bearings, names)
         if isinstance(parsed, LineFrequency):
             if n_samples < MIN_SPECTRUM_SAMPLES:
                 raise ParameterError(f"feature {name!r}: only {n_samples} samples after outputs.transient; "

@@ -569,6 +569,7 @@ def _is_number(text: str) -> bool:
 def _check_outputs(channels: tuple, rate: float | None, transient: float, features: tuple, base_run) -> None:
     """Channels against the model's registry, the sample rate [Hz] against dt, features against
     both (``transient`` [s] before them), for the run setup ``base_run``."""
+    from exudyn_gearbox.frequencies import named_frequencies
     from exudyn_gearbox.outputs import OutputSpec, resolve
     from exudyn_gearbox.simulation import system_for
     from exudyn_gearbox.sweep.features import check_features
@@ -578,4 +579,4 @@ def _check_outputs(channels: tuple, rate: float | None, transient: float, featur
     dt, t_end = solver.dt, solver.t_end
     resolve(OutputSpec(channels, rate), system, solver)
     n_after = int(math.floor((t_end - transient) * (rate or 1.0 / dt) * (1 + 1e-12))) + 1
-    check_features(features, channels, n_after, len(base_run.params.bearings))
+    check_features(features, channels, n_after, len(base_run.params.bearings), named_frequencies(system).names)

@@ -47,10 +47,11 @@ def test_linear_parts_agree_to_round_off(comparison):
 
 
 def test_nonlinear_tangents_within_differentiation_accuracy(comparison):
-    # Exudyn: forward differences, step 2e-11 m; numpy: central differences, step 1e-10 m.
-    # Measured 2.3e-7 (K) and 4.5e-7 (D) of the matrix norms: truncation of the forward
-    # difference on the Hertz contacts and round-off of the velocity derivative. 1e-6 is the
-    # requirement and keeps a factor 2 of margin.
+    # Exudyn: central differences (its forward difference with +eps and -eps, averaged), step
+    # 2e-10 m; numpy: central differences, step 1e-10 m. Measured 5.4e-11 (K) and 3.2e-8 (D) of
+    # the matrix norms: the central truncation on the Hertz contacts and round-off of the
+    # velocity derivative (Exudyn's forward differences alone: 2.3e-7, 4.5e-7). 1e-6 is the
+    # requirement.
     tangent = comparison["matrix_nonlinear_tangent_max_rel_diff"]
     assert tangent["stiffness"] < TOLERANCES["matrix_max_rel_diff"]
     assert tangent["damping"] < TOLERANCES["matrix_max_rel_diff"]
@@ -59,10 +60,13 @@ def test_nonlinear_tangents_within_differentiation_accuracy(comparison):
 
 
 def test_eigenfrequencies(comparison):
-    # From matrices agreeing to 2.3e-7 (K, max-norm) the frequencies agree to 4.4e-7 in the
-    # worst mode (the K error sits in the bearing-3 contact entries, ~1.5e-6 of them, and that
-    # mode is dominated by them); the rigid-body rotation is the one zero mode.
+    # From matrices agreeing to 5.4e-11 (K, max-norm) the frequencies agree to 9.4e-11 in the
+    # worst mode (4.4e-7 with Exudyn's forward differences, K 2.3e-7: the K error sits in the
+    # bearing-3 contact entries, and that mode is dominated by them), each mode as its
+    # first-order shift from the K difference predicts; the rigid-body rotation is the one
+    # zero mode.
     assert comparison["eigenfrequency_max_rel_diff"] < TOLERANCES["eigenfrequency_max_rel_diff"]
+    assert comparison["checks"]["eigenfrequency_first_order"]
     f = comparison["eigenfrequencies_hz"]["numpy"]
     assert len(f) == 27 and f[0] > 100.0
     rigid = comparison["rigid_mode_hz"]
@@ -96,8 +100,9 @@ def test_implicit_generalized_alpha_against_rk4(comparison):
 
 
 def test_differentiation_step_trade_off(default_system):
-    # The chosen step is at the balance of truncation (K, grows with eps) and round-off
-    # (D, grows as eps shrinks): both errors stay below 1e-6 there, and not at 10x either side.
+    # Exudyn's own forward differences: their step (exudyn_linear.FORWARD_EPSILON) is at the
+    # balance of truncation (K, grows with eps) and round-off (D, grows as eps shrinks): both
+    # errors stay below 1e-6 there, and not at 10x either side.
     rows = {r["epsilon"]: r for r in differentiation_accuracy(default_system, (2e-10, 2e-11, 2e-12))}
     assert rows[2e-11]["stiffness"] < 1e-6 and rows[2e-11]["damping"] < 1e-6
     assert rows[2e-10]["stiffness"] > 1e-6

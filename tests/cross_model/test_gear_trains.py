@@ -56,7 +56,7 @@ def _line_ratio(result, channel: str, frequency: float, start: float) -> float:
 # --- the paper's set as a train -------------------------------------------------------------
 def test_default_train_is_the_default_model_bit_for_bit():
     """Same DOFs, matrices, force data and every channel of a run, to the bit (the nominal
-    shaft channels angle_*/speed_* are not built for trains yet)."""
+    shaft channels angle_*/speed_* included: a one-stage train keeps today's four)."""
     paper, paper_run = _run(load_run("default"), 0.02)
     train, train_run = _run(load_run("default_train"), 0.02)
     assert train.dof_names == paper.dof_names
@@ -65,7 +65,7 @@ def test_default_train_is_the_default_model_bit_for_bit():
     for name in ("mass_matrix", "stiffness_matrix", "damping_matrix", "load_vector"):
         assert np.array_equal(getattr(train, name), getattr(paper, name)), name
     nominal = {"angle_input", "angle_output", "speed_input", "speed_output"}
-    assert set(paper_run.channels) - set(train_run.channels) == nominal
+    assert set(paper_run.channels) == set(train_run.channels) and nominal <= set(train_run.channels)
     unequal = [k for k in train_run.channels if not np.array_equal(train_run[k], paper_run[k])]
     assert unequal == []
 

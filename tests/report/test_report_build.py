@@ -78,7 +78,7 @@ def test_metrics_keys(quick_report):
     allowed = {"reproduced", "partly", "not reproduced", "not available"}
     ids = {v["id"] for v in metrics["verdicts"]}
     assert {"fig6", "fig8", "tables", "fig11", "convergence", "cross_model", "mesh_stiffness", "printed",
-            "gear_errors"} <= ids
+            "gear_errors", "two_stage"} <= ids
     for v in metrics["verdicts"]:
         assert set(v) >= {"case", "verdict", "summary"}
         assert v["verdict"] in allowed
@@ -155,3 +155,17 @@ def test_user_set_builds_every_generic_case(tmp_path):
     assert label.startswith("my_gearbox (over default:") and "gear.teeth_pinion" in label
     html = (out / "index.html").read_text(encoding="utf-8")
     assert "my_gearbox" in html and "default (all corrections)" not in html
+
+
+def test_two_stage_case_meets_its_stated_expectations(quick_report):
+    """Issue 24: the two-stage case's four expectations (both mesh lines, sidebands at the middle
+    shaft's speed from errors that turn with it, the torque balance to 1 %, the modes on both
+    backends), each with its margin as measured (docs: report/cases/two_stage.py)."""
+    _, metrics, _ = quick_report
+    verdicts = {v["id"]: v for v in metrics["verdicts"]}
+    assert verdicts["two_stage"]["verdict"] == "reproduced", verdicts["two_stage"]
+    case = metrics["two_stage"]
+    assert all(case["checks"].values()), case["checks"]
+    for mesh, force in case["mean_forces"].items():
+        assert abs(force["relative_difference"]) <= 0.01, (mesh, force)
+    assert case["modes"]["worst_relative"] <= 1e-4
