@@ -76,6 +76,7 @@ def simulation_summary(result, channels, transient: float | None = None, n_peaks
         "coupling": meta.get("coupling"),
         "input_speed_hz": meta.get("input_speed_hz"),
         "mesh_frequency_hz": meta.get("mesh_frequency_hz"),
+        "mesh_frequencies_hz": _mesh_frequencies(meta),
         "t_end_s": meta.get("t_end_s"),
         "dt_s": meta.get("dt_s"),
         "steps": meta.get("steps"),
@@ -93,6 +94,15 @@ def simulation_summary(result, channels, transient: float | None = None, n_peaks
         "warnings": contact_warnings(contact),
         "note": meta.get("note"),
     }
+
+
+def _mesh_frequencies(meta: dict) -> dict | None:
+    """{name: f_m [Hz]} of a run's meshes from its named frequencies, under the names ``analyze``
+    prints (``f_m`` for one mesh, ``f_m(<mesh>)`` for several); None when it names none."""
+    from exudyn_gearbox.frequencies import registry_of_metadata
+
+    meshes = {e.name: e.hz for e in registry_of_metadata(meta).display() if e.kind == "mesh" and e.hz > 0}
+    return meshes or None
 
 
 def channel_lines(summary: dict, channels) -> list[str]:
@@ -115,7 +125,8 @@ def channel_lines(summary: dict, channels) -> list[str]:
     elif name is not None:
         lines.append(f"largest spectral peaks of {name} (frequency resolution {df:.3g} Hz; a line lies within "
                      f"half a bin of its peak):")
-    lines += [peak_line(p, df, summary["input_speed_hz"], summary["mesh_frequency_hz"]) for p in summary["peaks"]]
+    meshes = summary.get("mesh_frequencies_hz") or summary["mesh_frequency_hz"]
+    lines += [peak_line(p, df, summary["input_speed_hz"], meshes) for p in summary["peaks"]]
     return lines
 
 
@@ -132,12 +143,14 @@ def process_timing(loop_s: float) -> dict:
     return {"wall_time_s": process_seconds(), "compile_time_s": compile_seconds(), "loop_time_s": float(loop_s)}
 
 
-def peak_line(peak: dict, resolution_hz: float, input_speed_hz: float, mesh_frequency_hz: float) -> str:
+def peak_line(peak: dict, resolution_hz: float, input_speed_hz: float, mesh_frequency_hz) -> str:
     """One spectral peak, each number rounded to what the frequency resolution supports.
 
     The line lies within half a bin (``resolution_hz`` / 2) of the peak bin, so the frequency
     is printed +- that, and the order (F / f_r1) and the multiple of f_m to the digit their
-    share of it supports.
+    share of it supports. ``mesh_frequency_hz`` is f_m [Hz], or {name: f_m} of several meshes
+    (a gear train: ``{"f_m(stage1)": 690.0, ...}``): the multiple printed is that of the mesh
+    whose multiple lies nearest a whole number, in units of its uncertainty.
     """
     from exudyn_gearbox.signal import round_to_uncertainty
 
@@ -145,8 +158,10 @@ def peak_line(peak: dict, resolution_hz: float, input_speed_hz: float, mesh_freq
     f = peak["freq_hz"]
     freq = round_to_uncertainty(f, half)
     order = round_to_uncertainty(f / input_speed_hz, half / input_speed_hz)
-    multiple = round_to_uncertainty(f / mesh_frequency_hz, half / mesh_frequency_hz)
-    return (f"  {freq:>7} Hz +- {half:.2g} Hz  (order {order}, {multiple} f_m)  "
+    meshes = mesh_frequency_hz if isinstance(mesh_frequency_hz, dict) else {"f_m": mesh_frequency_hz}
+    name, f_m = min(meshes.items(), key=lambda item: abs(f / item[1] - round(f / item[1])) / (half / item[1]))
+    multiple = round_to_uncertainty(f / f_m, half / f_m)
+    return (f"  {freq:>7} Hz +- {half:.2g} Hz  (order {order}, {multiple} {name})  "
             f"{peak['amplitude']:.4g} {peak['unit']}")
 
 

@@ -35,3 +35,14 @@ def test_a_too_short_run_prints_no_peak_lines(run_cli):
     assert proc.returncode == 0, proc.stderr
     assert "too short to resolve f_m" in proc.stdout
     assert " Hz +- " not in proc.stdout and "largest spectral peaks" not in proc.stdout
+
+
+def test_a_peak_of_a_gear_train_names_the_mesh_it_is_a_harmonic_of():
+    """Two meshes (the two_stage set: 690 Hz and 195.93 Hz): 2070 Hz is 3 f_m(stage1) and
+    587.8 Hz is 3 f_m(stage2); one mesh keeps today's "f_m" (bins of 0.67 Hz)."""
+    meshes = {"f_m(stage1)": 690.0, "f_m(stage2)": 195.9259}
+    unit = {"amplitude": 1.0, "unit": "m/s^2"}
+    assert "3.000 f_m(stage1)" in peak_line({"freq_hz": 2070.0, **unit}, 0.667, 30.0, meshes)
+    assert "3.00 f_m(stage2)" in peak_line({"freq_hz": 587.78, **unit}, 0.667, 30.0, meshes)
+    assert peak_line({"freq_hz": 2070.0, **unit}, 0.667, 30.0, {"f_m": 690.0}) == \
+        peak_line({"freq_hz": 2070.0, **unit}, 0.667, 30.0, 690.0)
