@@ -40,7 +40,7 @@ def channel_unit(metadata: dict, name: str) -> tuple[str, str]:
 DIAGNOSIS_SCHEMA = "exudyn_gearbox.analyze/1"
 
 
-def _drop_leakage(lines: list[dict], resolution: float) -> list[dict]:
+def drop_leakage(lines: list[dict], resolution: float) -> list[dict]:
     """Drop lines that are Hann side lobes of a stronger line (the rule of :func:`find_lines`)."""
     if not lines:
         return []
@@ -60,7 +60,7 @@ def _drop_leakage(lines: list[dict], resolution: float) -> list[dict]:
     return [lines[order[j]] for j in range(f.size) if keep[j]]
 
 
-def _named_lines(lines, carriers, candidates, tol, unit, f_r1, harmonics: int = 0) -> list[dict]:
+def named_lines(lines, carriers, candidates, tol, unit, f_r1, harmonics: int = 0) -> list[dict]:
     """Lines with their causes (:func:`name_frequency`, carriers up to the line's frequency).
 
     With ``harmonics`` > 0 (envelope spectra), a line is first named as a harmonic
@@ -164,7 +164,7 @@ def diagnose(
     named = dict(carriers, **cands)
     f_lo = 2.5 * res  # above the DC bin's leakage
     lines = find_lines(spec, f_lo, fs / 2.0, p_fa=p_fa)
-    lines = sorted(_drop_leakage(lines, res), key=lambda ln: -ln["amplitude"])[:n_lines]
+    lines = sorted(drop_leakage(lines, res), key=lambda ln: -ln["amplitude"])[:n_lines]
     out = {
         "schema": DIAGNOSIS_SCHEMA,
         "channel": channel,
@@ -179,7 +179,7 @@ def diagnose(
                       "floor": "running median over +-50 bins", "name_tolerance_hz": tol},
         "characteristic_frequencies_hz": named,
         "unresolved": unresolved_pairs(named, res),
-        "lines": _named_lines(lines, carriers, cands, tol, unit, f_r1),
+        "lines": named_lines(lines, carriers, cands, tol, unit, f_r1),
         "sidebands": [],
         "envelope": None,
     }
@@ -235,7 +235,7 @@ def diagnose(
                                t_start=float(spec.t_start))
         e_hi = min(band[1] - band[0], fs / 2.0)
         elines = find_lines(es, f_lo, e_hi, p_fa=p_fa)
-        elines = sorted(_drop_leakage(elines, es.resolution), key=lambda ln: -ln["amplitude"])[:n_lines]
+        elines = sorted(drop_leakage(elines, es.resolution), key=lambda ln: -ln["amplitude"])[:n_lines]
         e_unit = f"({unit})^2" if unit else ""
         power = spec.amplitude[1:] ** 2
         in_band = (spec.frequency[1:] >= band[0]) & (spec.frequency[1:] <= band[1])
@@ -249,7 +249,7 @@ def diagnose(
             "unit": e_unit,
             "frequency_resolution_hz": float(es.resolution),
             "search_hz": [f_lo, e_hi],
-            "lines": _named_lines(elines, carriers, cands, tol, e_unit, f_r1, harmonics=10),
+            "lines": named_lines(elines, carriers, cands, tol, e_unit, f_r1, harmonics=10),
         }
         out["_envelope_spectrum"] = es
     out["_spectrum"] = spec
@@ -261,7 +261,7 @@ def public(diagnosis: dict) -> dict:
     return {k: v for k, v in diagnosis.items() if not k.startswith("_")}
 
 
-def _tex_unit(unit: str) -> str:
+def tex_unit(unit: str) -> str:
     return unit.replace("^2", "$^2$") if unit else "unit unknown"
 
 
@@ -302,7 +302,7 @@ def plot_diagnosis(result, diagnosis: dict, path, force: bool = False, dpi: int 
     ax.plot(t, y, lw=0.4, color="C0")
     ax.axvspan(float(t[0]), d["t_start_s"], color="0.85")
     ax.set_xlabel("time [s]")
-    ax.set_ylabel(f"{ch} [{_tex_unit(unit)}]")
+    ax.set_ylabel(f"{ch} [{tex_unit(unit)}]")
     ax.set_xlim(float(t[0]), float(t[-1]))
     ax.set_title(f"{ch}, sampled at {d['sample_rate_hz']:.6g} Hz; analysed {d['t_start_s']:.3g} ... "
                  f"{d['t_end_s']:.3g} s", fontsize=10)
@@ -347,7 +347,7 @@ def plot_diagnosis(result, diagnosis: dict, path, force: bool = False, dpi: int 
     floor = np.median(amp[shown]) if shown.any() else 1.0
     ax.set_ylim(max(floor / 10.0, amp[shown].max() * 1e-7), amp[shown].max() * 3.0)
     ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel(f"amplitude [{_tex_unit(unit)}]")
+    ax.set_ylabel(f"amplitude [{tex_unit(unit)}]")
     ax.grid(alpha=0.3, which="both", lw=0.4)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     # envelope spectrum
@@ -372,7 +372,7 @@ def plot_diagnosis(result, diagnosis: dict, path, force: bool = False, dpi: int 
         if sel.any():
             ax.set_ylim(0, 1.15 * float(es.amplitude[sel].max()))
         ax.set_xlabel("frequency [Hz]")
-        ax.set_ylabel(f"SES amplitude [{_tex_unit(env['unit'])}]")
+        ax.set_ylabel(f"SES amplitude [{tex_unit(env['unit'])}]")
         lo, hi = env["band_hz"]
         title = f"squared envelope spectrum of {ch} band-passed to {lo:.5g}-{hi:.5g} Hz"
         if env["kurtogram"]:

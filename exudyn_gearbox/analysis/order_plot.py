@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from exudyn_gearbox.analysis.diagnose import _tex_unit
+from exudyn_gearbox.analysis.diagnose import tex_unit
 
 
 def plot_orders(result, analysis, path, force: bool = False, dpi: int = 120):
@@ -79,7 +79,7 @@ def plot_orders(result, analysis, path, force: bool = False, dpi: int = 120):
         floor = float(np.median(amp[shown]))
         ax.set_ylim(max(floor / 10.0, float(amp[shown].max()) * 1e-7), float(amp[shown].max()) * 10.0)
     ax.set_xlabel(f"order [cycles per revolution of {ref}]")
-    ax.set_ylabel(f"{ch} amplitude [{_tex_unit(unit)}]")
+    ax.set_ylabel(f"{ch} amplitude [{tex_unit(unit)}]")
     ax.set_title(f"order spectrum of {ch} (computed order tracking, Hann window)\norder resolution "
                  f"{sp.resolution:.4g} = 1 / {sp.revolutions:.4g} revolutions; {sp.samples_per_revolution} samples "
                  f"per revolution; Nyquist order {sp.nyquist_order:.4g}", fontsize=10)

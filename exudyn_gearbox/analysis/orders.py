@@ -377,7 +377,7 @@ def track_orders(result, channel: str = "a_r1", reference: str = DEFAULT_REFEREN
     strictly monotonic, a ``max_order`` <= 0 or above the Nyquist order, an envelope band
     outside (0, fs / 2).
     """
-    from exudyn_gearbox.analysis.diagnose import _drop_leakage, _named_lines, channel_unit
+    from exudyn_gearbox.analysis.diagnose import drop_leakage, named_lines, channel_unit
     from exudyn_gearbox.analysis.lines import detection_factor, find_lines
     from exudyn_gearbox.outputs import nearest_names
     from exudyn_gearbox.signal import default_transient
@@ -429,12 +429,12 @@ def track_orders(result, channel: str = "a_r1", reference: str = DEFAULT_REFEREN
         raise ParameterError(f"max order {max_order:g}: must exceed 2.5 bins of the order resolution {res:.4g}")
     as_spec = spec.as_spectrum()
     found = find_lines(as_spec, lo, max_order, p_fa=p_fa)
-    found = sorted(_drop_leakage(found, res), key=lambda ln: -ln["amplitude"])[:n_lines]
+    found = sorted(drop_leakage(found, res), key=lambda ln: -ln["amplitude"])[:n_lines]
     named = named_orders(meta, reference)
     # the naming of analyze on an axis whose unit is the order (a reference speed of 1)
     lines = tuple(OrderLine(ln["frequency_hz"], ln["amplitude"], unit, ln["cause"], ln["cause_error_hz"],
                             tuple(ln["alternatives"]), ln["floor"])
-                  for ln in _named_lines(found, named["carriers"], named["candidates"], 0.5 * res, unit, 1.0,
+                  for ln in named_lines(found, named["carriers"], named["candidates"], 0.5 * res, unit, 1.0,
                                          harmonics=10 if envelope is not None else 0))
     factor = detection_factor(int(np.count_nonzero((spec.order >= lo) & (spec.order <= max_order))), p_fa)
     band = None if envelope is None else (float(envelope[0]), float(envelope[1]))

@@ -349,7 +349,7 @@ def _mesh_values(params, geometry, mesh_damping: float, errors) -> dict:
     }
 
 
-def _hertz_constants(bearings) -> tuple[float, ...]:
+def bearing_hertz_constants(bearings) -> tuple[float, ...]:
     """k_re of each bearing [N/m^1.5] (:func:`hertz_constant`, through the disk cache: its
     elliptic integrals need scipy)."""
     from exudyn_gearbox import derived_cache
@@ -502,7 +502,7 @@ def build_system(params: GearboxParameters, components=None, duration: float = 0
     for j, bearing in enumerate(params.bearings, start=1):
         if bearing.defect is not None:
             check_defect(bearing, bearing.defect, f"bearings.{j}.defect")
-    k_re = _hertz_constants(params.bearings)
+    k_re = bearing_hertz_constants(params.bearings)
     warnings += pair["stiffness_warnings"]
     derived = {
         "geometry": geometry,

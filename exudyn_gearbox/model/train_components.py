@@ -53,7 +53,7 @@ from exudyn_gearbox.model.gearbox import (
     rotor_inertia,
 )
 from exudyn_gearbox.model.kinematics import NOMINAL_CHANNELS, shaft_channels, train_shaft_ratios, with_nominal_channels
-from exudyn_gearbox.model.system import GearboxSystem, _hertz_constants, pair_physics
+from exudyn_gearbox.model.system import GearboxSystem, bearing_hertz_constants, pair_physics
 from exudyn_gearbox.parameters.options import ModelOptions
 from exudyn_gearbox.parameters.train_kinematics import (
     input_torque,
@@ -299,7 +299,7 @@ def build_train_system(train, components=None, duration: float = 0.0) -> TrainSy
     for b in train.bearings:
         if b.params.defect is not None:
             check_defect(b.params, b.params.defect, f"bearings.{b.label}.defect")
-    k_re = _hertz_constants(tuple(b.params for b in train.bearings))
+    k_re = bearing_hertz_constants(tuple(b.params for b in train.bearings))
     derived = {"meshes": meshes, "hertz_constants": k_re, "shaft_speeds_hz": speeds,
                "input_torque": input_torque(train), "duration_s": float(duration)}
     if components is None:

@@ -155,3 +155,17 @@ def test_no_module_of_the_package_is_over_600_lines():
     long = {str(p.relative_to(root)): n for p in root.rglob("*.py")
             if (n := len(p.read_text(encoding="utf-8").splitlines())) > 600}
     assert not long, long
+
+
+def test_no_module_imports_another_modules_private_name():
+    """A name with a leading underscore is private to its module: another module that needs it
+    gets it public (a private module of the package, such as ``_compiled``, may be imported)."""
+    root = Path(exudyn_gearbox.__file__).resolve().parent
+    modules = {p.stem for p in root.rglob("*.py")}
+    found = []
+    for path in root.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("exudyn_gearbox"):
+                found += [f"{path.relative_to(root)}: {node.module}.{a.name}" for a in node.names
+                          if a.name.startswith("_") and not a.name.startswith("__") and a.name not in modules]
+    assert not found, found
