@@ -140,6 +140,11 @@ def _print_simulation_text(summary: dict, channels) -> None:
     print(f"parameters: {overridden_line(summary['overridden'])}")
     print(f"input {summary['input_speed_hz']:.4g} Hz, mesh frequency f_m {summary['mesh_frequency_hz']:.5g} Hz; "
           f"statistics after t = {summary['transient_s']:.3g} s")
+    for key, values, unit in (("speed_profile", "speeds", "Hz"), ("load_profile", "torques", "N m")):
+        profile = summary.get(key)
+        if profile:
+            points = ", ".join(f"{t:.4g} s {v:.4g}" for t, v in zip(profile["times"], profile[values]))
+            print(f"{key.replace('_', ' ')} [{unit}]: {points}; held after the last point")
     for line in channel_lines(summary, channels):  # from the channel registry's summary roles
         print(line)
     if summary.get("teeth_apart_fraction") is not None:

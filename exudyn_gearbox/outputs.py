@@ -217,6 +217,7 @@ def make_result(system, time, rows: dict, outputs: ResolvedOutputs, metadata: di
     from exudyn_gearbox.frequencies import named_frequencies
     from exudyn_gearbox.model.kinematics import nominal_rows
     from exudyn_gearbox.parameters.document import DOCUMENT_FORMAT, parameters_document
+    from exudyn_gearbox.parameters.profiles import profile_metadata
     from exudyn_gearbox.results import SimulationResult, package_versions, source_commit
 
     rows = dict(rows, nominal=nominal_rows(system, outputs.channels, time))
@@ -237,6 +238,8 @@ def make_result(system, time, rows: dict, outputs: ResolvedOutputs, metadata: di
         "mesh_frequency_hz": system.mesh_frequency,
         "input_speed_hz": system.input_speed,
         "output_speed_hz": system.output_speed,
+        "speed_profile": profile_metadata(system.params.operating.speed_profile, "speeds"),
+        "load_profile": profile_metadata(system.params.operating.load_profile, "torques"),
         "bearing_frequencies_hz": system.bearing_frequencies(),
         "named_frequencies_hz": named_frequencies(system).as_dict(),  # exudyn_gearbox/frequencies.py
         "channels": channel_metadata(outputs.channels),

@@ -76,6 +76,8 @@ def simulation_summary(result, channels, transient: float | None = None, n_peaks
         "coupling": meta.get("coupling"),
         "input_speed_hz": meta.get("input_speed_hz"),
         "mesh_frequency_hz": meta.get("mesh_frequency_hz"),
+        "speed_profile": meta.get("speed_profile"),
+        "load_profile": meta.get("load_profile"),
         "t_end_s": meta.get("t_end_s"),
         "dt_s": meta.get("dt_s"),
         "steps": meta.get("steps"),

@@ -79,7 +79,8 @@ PLAN_MASK_CODE = 2    # code of the contact-mask kernel (-1: none), and the term
 PLAN_MASK_TERM = 3
 PLAN_SWITCH_CODE = 4  # code of the switch-state kernel (-1: none), and the term that has it
 PLAN_SWITCH_TERM = 5
-PLAN_HEADER = 6
+PLAN_PROFILE = 6      # offset in ``data`` of the speed-profile table (-1: constant speed; nominal_time)
+PLAN_HEADER = 7
 PLAN_WIDTH = 6        # per term: force code, d0, i0, a0, zone code, zone shift (-1: none)
 """``idx`` starts with the plan (:func:`exudyn_gearbox.model.kernel.force_plan`): the header
 above, then one row of PLAN_WIDTH integers per term. ``i0`` counts from the start of ``idx``
@@ -209,6 +210,24 @@ def state_status(qi, vi, limit):
     if abs(qi) > limit:
         return 2
     return 0
+
+
+def nominal_time(t, data, p0):
+    """The nominal time tau [s] at time t [s] of the speed-profile table at ``data[p0:]``: the
+    input shaft's nominal angle over its angular speed at t = 0, tau = int_0^t f(t') dt' / f(0),
+    so that every phase rate x t of the force terms (mesh, cage, transmission error, runout,
+    spall passage, slip revolutions: all proportional to the input speed) becomes rate x tau,
+    the integral of its own rate (``docs/model.md``, "Speed and load profiles").
+
+    Table (:func:`exudyn_gearbox.model.profile.profile_table`): n, then n times t_k, n speed
+    ratios s_k = f(t_k) / f(0), n values tau(t_k) and n slopes of s; piecewise linear s (held
+    after the last point), so tau is piecewise quadratic, exact."""
+    n = int(data[p0])
+    k = n - 1
+    while k > 0 and data[p0 + 1 + k] > t:
+        k -= 1
+    tau = t - data[p0 + 1 + k]
+    return data[p0 + 1 + 2 * n + k] + (data[p0 + 1 + n + k] + 0.5 * data[p0 + 1 + 3 * n + k] * tau) * tau
 
 
 def zone_bits(mask, shift):
@@ -428,11 +447,11 @@ def exudyn_force(t, q, v, buf, ints):
             ints[_X_STATUS] = STATUS_PROGRESS
 
 
-TEMPLATES = (stage_acceleration, acceleration, next_contact_change, rk4_substep, state_status, zone_bits,
+TEMPLATES = (stage_acceleration, acceleration, next_contact_change, rk4_substep, state_status, zone_bits, nominal_time,
              store_sample, rk4_chunk, rk4_aligned_chunk, aux_history, exudyn_force)
 """Functions compiled in each generated kernel module, in this order."""
 
-INLINED = ("stage_acceleration", "rk4_substep", "state_status", "zone_bits", "store_sample")
+INLINED = ("stage_acceleration", "rk4_substep", "state_status", "zone_bits", "nominal_time", "store_sample")
 """Templates compiled with numba's ``inline="always"``: inlined into their callers at numba's
 level, so that an RK4 step is mostly one function. A call of a compiled function costs an NRT
 reference-count increment and decrement of most of its array arguments (with the 16 arrays of

@@ -172,7 +172,12 @@ def shaft_kinematics(time, knot_times, knot_speeds, ratio: float) -> ShaftKinema
 def speed_profile(system) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """The input-shaft speed profile of ``system``: (times [s], speeds [Hz]) of its points.
 
-    Today every run is at the constant speed ``operating.input_speed``: one point."""
+    A run at the constant speed ``operating.input_speed`` has one point; one with an
+    ``[operating.speed_profile]`` that profile's points."""
+    op = getattr(getattr(system, "params", None), "operating", None)
+    profile = getattr(op, "speed_profile", None)
+    if profile is not None:
+        return tuple(profile.times), tuple(profile.speeds)
     return (0.0,), (float(system.input_speed),)
 
 

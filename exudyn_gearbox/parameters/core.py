@@ -52,6 +52,7 @@ from exudyn_gearbox.parameters.checks import (  # noqa: F401 - the angle limits 
     label_prefix,
 )
 from exudyn_gearbox.parameters.options import ModelOptions
+from exudyn_gearbox.parameters.profiles import LoadProfile, SpeedProfile
 from exudyn_gearbox.parameters.shafts import (  # noqa: F401 - re-exported
     MAX_DIAMETER_TO_WALL,
     ShaftGeometry,
@@ -340,14 +341,26 @@ class OperatingPoint:
     input_torque : float or None
         Motor torque T_in [N m]; None balances the load, T_in = T_out R_pin / R_ge, so that the
         vibratory angles do not drift (``docs/model.md``, "Rotations").
+    speed_profile : SpeedProfile or None
+        ``[operating.speed_profile]``: the input speed over time; given, it replaces
+        ``input_speed``, which is set to the profile's first speed (the start of the run).
+    load_profile : LoadProfile or None
+        ``[operating.load_profile]``: the load torque over time; given, it replaces
+        ``load_torque``, which is set to the profile's first torque.
     """
 
     input_speed: float
     load_torque: float
     input_torque: float | None = None
+    speed_profile: SpeedProfile | None = None
+    load_profile: LoadProfile | None = None
     _label: str = field(default="operating", repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        if self.speed_profile is not None:  # the profile replaces the constant (also a base set's)
+            object.__setattr__(self, "input_speed", self.speed_profile.speeds[0])
+        if self.load_profile is not None:
+            object.__setattr__(self, "load_torque", self.load_profile.torques[0])
         check_positive(self, "input_speed")
         check_non_negative(self, "load_torque")
         if self.input_speed > 500.0:

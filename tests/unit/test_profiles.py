@@ -1,0 +1,81 @@
+"""Speed and load profiles (issue 25 item 1): the parameters, the speed profile as data for the
+compiled code (parameters/profiles.py, model/profile.py, kernel_templates.nominal_time)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from exudyn_gearbox import _compiled
+from exudyn_gearbox.backends import numpy_backend
+from exudyn_gearbox.errors import ParameterError
+from exudyn_gearbox.model.kinematics import input_shaft_motion
+from exudyn_gearbox.model.system import build_system
+from exudyn_gearbox.parameters import load_run
+from exudyn_gearbox.parameters.document import parameters_document
+from exudyn_gearbox.parameters.loading import run_from_dict
+from exudyn_gearbox.simulation import with_overrides
+
+RUN_UP = {"operating.speed_profile.times": [0.0, 0.5], "operating.speed_profile.speeds": [10.0, 50.0]}
+
+
+def _run(overrides, t_end=0.01, channels=("mesh_phase", "mesh_force", "a_r1", "angle_input")):
+    s = with_overrides(load_run("default"), dict(overrides, **{"outputs.channels": list(channels)}), t_end=t_end)
+    system = build_system(s.params, duration=s.solver.t_end)
+    return system, numpy_backend.simulate(system, s.solver, check_stability=False)
+
+
+def test_profile_replaces_the_constant_and_round_trips():
+    s = with_overrides(load_run("default"), {**RUN_UP, "operating.load_profile.times": [0, 1, 2],
+                                             "operating.load_profile.torques": [10, 30, 30]})
+    op = s.params.operating
+    assert (op.input_speed, op.load_torque) == (10.0, 10.0)  # the base set's 30 Hz, 30 N m replaced
+    assert op.speed_profile.times == (0.0, 0.5) and op.load_profile.torques == (10.0, 30.0, 30.0)
+    doc = parameters_document(s)
+    assert doc["operating"]["speed_profile"] == {"times": [0.0, 0.5], "speeds": [10.0, 50.0]}
+    again = run_from_dict(doc, "document")
+    assert again == s and parameters_document(again) == doc
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"operating.speed_profile.times": [0.0, 2.0]}, "missing required key operating.speed_profile.speeds"),
+    ({"operating.speed_profile.times": [0.0], "operating.speed_profile.speeds": [10.0]}, ">= 2 points"),
+    ({"operating.speed_profile.times": [0.0, 1.0], "operating.speed_profile.speeds": [10.0, 20.0, 30.0]},
+     "equal lengths"),
+    ({"operating.speed_profile.times": [0.1, 1.0], "operating.speed_profile.speeds": [10.0, 20.0]},
+     "increase strictly from 0"),
+    ({"operating.speed_profile.times": [0.0, 1.0, 1.0], "operating.speed_profile.speeds": [1.0, 2.0, 3.0]},
+     "increase strictly from 0"),
+    ({"operating.speed_profile.times": [0.0, 1.0], "operating.speed_profile.speeds": [0.0, 20.0]},
+     r"speeds = \[0.0, 20.0\]: every entry must be in \(0, 500\]"),
+    ({"operating.load_profile.times": [0.0, 1.0], "operating.load_profile.torques": [-1.0, 20.0]},
+     "torques .*must be >= 0"),
+])
+def test_bad_profiles_are_refused_in_one_line(overrides, message):
+    with pytest.raises(ParameterError, match=message) as info:
+        with_overrides(load_run("default"), overrides)
+    assert "\n" not in str(info.value)
+
+
+def test_constant_profile_is_the_constant_run_bit_for_bit():
+    _, const = _run({"operating.input_speed": 30.0})
+    _, flat = _run({"operating.speed_profile.times": [0.0, 1.0], "operating.speed_profile.speeds": [30.0, 30.0]})
+    for name in const.channels:
+        assert np.array_equal(const[name], flat[name]), name
+
+
+def test_run_up_mesh_phase_is_the_integral_and_a_second_profile_compiles_nothing():
+    system, r = _run(RUN_UP, t_end=0.05)
+    z1 = system.params.gear.teeth_pinion
+    angle, _ = input_shaft_motion(r.time, (0.0, 0.5), (10.0, 50.0))
+    np.testing.assert_allclose(r["angle_input"], angle, rtol=0.0, atol=1e-12)
+    phase0 = r["mesh_phase"][0]
+    expected = np.mod(z1 * angle / (2.0 * math.pi) + phase0, 1.0)
+    wrapped = np.abs(r["mesh_phase"] - expected)
+    # round-off of a phase that reaches about 20 cycles (tau and f_m tau in float64): 1e-12 cycles
+    assert np.all(np.minimum(wrapped, 1.0 - wrapped) < 1e-12)
+    # the phase runs ahead of the start speed's f_m t: the profile acts
+    assert not np.allclose(r["mesh_phase"], np.mod(z1 * 10.0 * r.time + phase0, 1.0), atol=1e-3)
+    before = _compiled.compilations()
+    _run({"operating.speed_profile.times": [0.0, 0.2, 0.4], "operating.speed_profile.speeds": [20.0, 40.0, 5.0]})
+    assert _compiled.compilations() == before
