@@ -43,6 +43,7 @@ from exudyn_gearbox.backends.exudyn_user_functions import (
 from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.model.divergence import state_limits
 from exudyn_gearbox.model.kernel import force_plan, kernel_kinds
+from exudyn_gearbox.model.kernel_templates import PLAN_PROFILE
 from exudyn_gearbox.outputs import OutputSpec
 from exudyn_gearbox.results import SimulationResult
 
@@ -209,6 +210,9 @@ class ExudynGearbox:
             self._force_objects = [force]
             sensor_object = force.number
         else:
+            if system.force_index[PLAN_PROFILE] >= 0:  # the profile table is the fused plan's
+                raise ParameterError("operating.speed_profile / load_profile: not with the Exudyn build of one "
+                                     "object per force term (connectors = \"separate\"); use the fused build")
             self._force_objects = []
             index = system.dofs.index
             for term in system.terms:

@@ -38,6 +38,7 @@ import numpy as np
 from exudyn_gearbox._compiled import njit
 from exudyn_gearbox.layout import PackedLayout
 from exudyn_gearbox.model.kernel_templates import INDEX_MASK
+from exudyn_gearbox.model.profile import profile_speed_ratio
 from exudyn_gearbox.physics.bearing import bearing_force_rotating
 from exudyn_gearbox.physics.coupling import coupling_kernel
 from exudyn_gearbox.physics.mesh_table import (
@@ -149,6 +150,7 @@ MESH_HEADER = (
     ("crack_tooth", 1),        # index of the cracked tooth [-]
     ("loa_x", 1),              # d = (d_x, d_y): the line of action, the direction of the force
     ("loa_y", 1),              # on the pinion; (0, 1): the paper's y (gear trains: any in-plane d)
+    ("profile_offset", 1),     # offset of the speed-profile table from the term's start; 0: constant speed
 )
 MESH_AUX = ("delta_a", "misalignment", "mesh_stiffness", "mesh_force", "mesh_phase",
             "mesh_deflection", "mesh_contact")
@@ -213,6 +215,7 @@ _M_CRACK_Z = _MESH.offset("crack_teeth")
 _M_CRACK_TOOTH = _MESH.offset("crack_tooth")
 _M_LOAX = _MESH.offset("loa_x")
 _M_LOAY = _MESH.offset("loa_y")
+_M_PROFILE = _MESH.offset("profile_offset")
 _M_TABLE = _MESH.offset("table")
 
 #: Index (from the term's i0) of the pinion's and the gear's x DOF: after th_pin, th_ge, y_pin,
@@ -429,12 +432,19 @@ def mesh_deflection(t, q, v, data, d0, idx, i0, e_run, de_run):
     """(delta [m], d delta / dt [m/s]) along the line of action: Eq. 22 with e_t of Eq. 23 and
     the runout's transmission error ``e_run`` (rate ``de_run``), which also shifts e_t with the
     teeth (as the mesh phase). With a line of action d = (``loa_x``, ``loa_y``) other than the
-    paper's y, the translational part is -d . u_pin + d . u_gear (gear trains)."""
+    paper's y, the translational part is -d . u_pin + d . u_gear (gear trains).
+
+    With a speed profile (``profile_offset``) t is the nominal time (``model/profile.py``) and
+    the rates of e_t and of the runout scale with the speed ratio f(t) / f(0)."""
     ith_p, ith_g, iy_p, iy_g = dof(idx, i0), dof(idx, i0 + 1), dof(idx, i0 + 2), dof(idx, i0 + 3)
     rp, rg = data[d0 + _M_RPIN], data[d0 + _M_RGE]
     w = 2.0 * math.pi * data[d0 + _M_FM]
     arg = w * t + data[d0 + _M_TEPHASE]
     rate = w
+    if data[d0 + _M_PROFILE] != 0.0:  # d/dt = (f(t) / f(0)) d/dtau
+        ratio = profile_speed_ratio(t, data, d0 + int(data[d0 + _M_PROFILE]))
+        rate = w * ratio
+        de_run = de_run * ratio
     if data[d0 + _M_RUNOUT] != 0.0:  # e_t moves with the teeth: shifted as the mesh phase
         arg += 2.0 * math.pi * e_run / data[d0 + _M_PB]
         rate += 2.0 * math.pi * de_run / data[d0 + _M_PB]

@@ -79,7 +79,7 @@ PLAN_MASK_CODE = 2    # code of the contact-mask kernel (-1: none), and the term
 PLAN_MASK_TERM = 3
 PLAN_SWITCH_CODE = 4  # code of the switch-state kernel (-1: none), and the term that has it
 PLAN_SWITCH_TERM = 5
-PLAN_PROFILE = 6      # offset in ``data`` of the speed-profile table (-1: constant speed; nominal_time)
+PLAN_PROFILE = 6      # offset in ``data`` of the profile table (-1: constant speed and load; model/profile.py)
 PLAN_HEADER = 7
 PLAN_WIDTH = 6        # per term: force code, d0, i0, a0, zone code, zone shift (-1: none)
 """``idx`` starts with the plan (:func:`exudyn_gearbox.model.kernel.force_plan`): the header
@@ -228,6 +228,30 @@ def nominal_time(t, data, p0):
         k -= 1
     tau = t - data[p0 + 1 + k]
     return data[p0 + 1 + 2 * n + k] + (data[p0 + 1 + n + k] + 0.5 * data[p0 + 1 + 3 * n + k] * tau) * tau
+
+
+def profile_forces(t, data, p0, out):
+    """Add the time-dependent generalised forces of a profile run at time t [s] to ``out``:
+    per entry (DOF, g_alpha, g_load) of the table at ``data[p0:]``, g_alpha alpha(t) + g_load
+    (T_load(t) - T_load(0)), alpha(t) the nominal angular acceleration of the input shaft
+    [rad/s^2] (piecewise constant) and T_load the load profile [N m] (piecewise linear, held):
+    the d'Alembert torques of the accelerating nominal rotation, the load's change and the
+    drive torque that balances both (:func:`exudyn_gearbox.model.profile.profile_table`)."""
+    n = int(data[p0])
+    k = n - 1
+    while k > 0 and data[p0 + 1 + k] > t:
+        k -= 1
+    alpha = data[p0 + 1 + 4 * n] * data[p0 + 1 + 3 * n + k]
+    q0 = p0 + 2 + 4 * n
+    m = int(data[q0])
+    j = m - 1
+    while j > 0 and data[q0 + 1 + j] > t:
+        j -= 1
+    load = data[q0 + 1 + m + j] + data[q0 + 1 + 2 * m + j] * (t - data[q0 + 1 + j])
+    r0 = q0 + 1 + 3 * m
+    for e in range(int(data[r0])):
+        b = r0 + 1 + 3 * e
+        out[int(data[b])] += data[b + 1] * alpha + data[b + 2] * load
 
 
 def zone_bits(mask, shift):
@@ -448,10 +472,12 @@ def exudyn_force(t, q, v, buf, ints):
 
 
 TEMPLATES = (stage_acceleration, acceleration, next_contact_change, rk4_substep, state_status, zone_bits, nominal_time,
+             profile_forces,
              store_sample, rk4_chunk, rk4_aligned_chunk, aux_history, exudyn_force)
 """Functions compiled in each generated kernel module, in this order."""
 
-INLINED = ("stage_acceleration", "rk4_substep", "state_status", "zone_bits", "nominal_time", "store_sample")
+INLINED = ("stage_acceleration", "rk4_substep", "state_status", "zone_bits", "nominal_time", "profile_forces",
+           "store_sample")
 """Templates compiled with numba's ``inline="always"``: inlined into their callers at numba's
 level, so that an RK4 step is mostly one function. A call of a compiled function costs an NRT
 reference-count increment and decrement of most of its array arguments (with the 16 arrays of

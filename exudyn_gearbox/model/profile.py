@@ -1,35 +1,126 @@
-"""The speed profile as data for the compiled code (issue 25): the table that
-:func:`~exudyn_gearbox.model.kernel_templates.nominal_time` reads.
+"""Speed and load profiles as data for the compiled code (issue 25; ``docs/model.md``, "Speed
+and load profiles").
 
-A run with an ``[operating.speed_profile]`` appends :func:`profile_table` to its force data
-and names its offset in the plan (``PLAN_PROFILE``); the generated dispatchers then hand every
-force term the nominal time tau(t) = int_0^t f dt / f(0) in place of t, so that each phase
-(packed as a rate at the start speed f(0) times t) becomes the integral of its own rate. A run
-at constant speed has no table (``PLAN_PROFILE`` = -1) and its terms see t itself, bit for bit.
-The same profile is data, not code: two profiles compile nothing new.
+A run with an ``[operating.speed_profile]`` or ``[operating.load_profile]`` appends
+:func:`profile_table` to its force data and names its offset in the plan (``PLAN_PROFILE``).
+The generated ``nonlinear_forces`` then
+
+* adds :func:`~exudyn_gearbox.model.kernel_templates.profile_forces` at t: the d'Alembert
+  torques -J r alpha(t) of the accelerating nominal rotation, the load torque's change
+  T_load(t) - T_load(0), and the drive torque that balances both;
+* hands every force term the nominal time tau(t) = int_0^t f dt / f(0)
+  (:func:`~exudyn_gearbox.model.kernel_templates.nominal_time`) in place of t, so that each
+  phase (packed as a rate at the start speed f(0) times t: mesh, cage, transmission error,
+  runout, spall passage, slip revolutions) becomes the integral of its own rate.
+
+A run at constant speed and load has no table (``PLAN_PROFILE`` = -1): its terms see t itself
+and nothing is added, bit for bit. A profile is data, not code: two profiles compile nothing new.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-__all__ = ["profile_table", "system_speed_profile"]
+from exudyn_gearbox._compiled import njit
+from exudyn_gearbox.errors import ParameterError
+
+__all__ = ["nominal_rotation", "profile_speed_ratio", "profile_table", "speed_table", "system_profiles"]
+
+INPUT_ROTATIONS = ("theta_f1", "theta_pin")
+"""Rotation DOFs of the paper gearbox's input shaft (nominal speed f), and of its output shaft:"""
+OUTPUT_ROTATIONS = ("theta_ge", "theta_f2")
+DRIVE_DOF, LOAD_DOF = "theta_f1", "theta_f2"
 
 
-def profile_table(times, speeds) -> np.ndarray:
-    """The table of the piecewise-linear speed (``times`` [s], from 0, increasing; ``speeds``
-    [Hz], > 0; held after the last point): n, the n times, the n ratios s_k = f_k / f_0 [-], the
-    n nominal times tau_k = int_0^{t_k} s dt [s] and the n slopes of s [1/s] (the last 0)."""
+def speed_table(times, speeds) -> np.ndarray:
+    """The speed part of the table, for ``times`` [s] (from 0, increasing) and ``speeds`` [Hz]
+    (> 0; linear in between, held after the last point): n, the n times, the n ratios
+    s_k = f_k / f_0 [-], the n nominal times tau_k = int_0^{t_k} s dt [s], the n slopes of s
+    [1/s] (the last 0), then 2 pi f_0 [rad/s] (alpha = 2 pi f_0 ds/dt)."""
     tk = np.asarray(times, dtype=float)
     s = np.asarray(speeds, dtype=float) / float(speeds[0])
     dt = np.diff(tk)
     slope = np.append(np.diff(s) / dt, 0.0)
     tau = np.concatenate(([0.0], np.cumsum(0.5 * (s[:-1] + s[1:]) * dt)))
-    return np.concatenate(([float(tk.size)], tk, s, tau, slope))
+    return np.concatenate(([float(tk.size)], tk, s, tau, slope, [2.0 * math.pi * float(speeds[0])]))
 
 
-def system_speed_profile(system):
-    """The :class:`~exudyn_gearbox.parameters.profiles.SpeedProfile` of a system's operating
-    point, or None (constant speed; also for a system whose operating data has none)."""
+@njit(inline="always")
+def profile_speed_ratio(tau, data, p0):
+    """The speed ratio s = f(t) / f(0) [-] at the nominal time ``tau`` [s] of the table at
+    ``data[p0:]`` (:func:`speed_table`): on the piece k that holds tau, s is linear in t, so
+    s^2 = s_k^2 + 2 ds/dt (tau - tau_k). A force term that sees tau in place of t (the mesh:
+    the rates of its transmission errors) gets its rates from it, d/dt = s d/dtau."""
+    n = int(data[p0])
+    k = n - 1
+    while k > 0 and data[p0 + 1 + 2 * n + k] > tau:
+        k -= 1
+    s = data[p0 + 1 + n + k]
+    return math.sqrt(max(s * s + 2.0 * data[p0 + 1 + 3 * n + k] * (tau - data[p0 + 1 + 2 * n + k]), 0.0))
+
+
+def system_profiles(system):
+    """(speed profile, load profile) of a system's operating point, each a profile dataclass
+    (:mod:`exudyn_gearbox.parameters.profiles`) or None; (None, None) for a system whose
+    operating data has none (gear trains, for now)."""
     op = getattr(getattr(system, "params", None), "operating", None)
-    return getattr(op, "speed_profile", None)
+    return getattr(op, "speed_profile", None), getattr(op, "load_profile", None)
+
+
+def nominal_rotation(system) -> np.ndarray:
+    """u (n,): the nominal rotation of each DOF per radian of the input shaft [-] (1 on the
+    input shaft's rotations, z1 / z2 on the output shaft's, 0 elsewhere); the paper gearbox's
+    DOF names (rigid or beam shafts)."""
+    names = list(system.dof_names)
+    missing = [d for d in INPUT_ROTATIONS + OUTPUT_ROTATIONS if d not in names]
+    if missing:
+        raise ParameterError(f"operating.speed_profile / load_profile: profiles need the paper gearbox's shaft "
+                             f"rotations; this system lacks {', '.join(missing)}")
+    g = system.params.gear
+    u = np.zeros(len(names))
+    for d in INPUT_ROTATIONS:
+        u[names.index(d)] = 1.0
+    for d in OUTPUT_ROTATIONS:
+        u[names.index(d)] = g.teeth_pinion / g.teeth_gear
+    return u
+
+
+def profile_table(system) -> np.ndarray | None:
+    """The profile table of ``system`` (None at constant speed and load): :func:`speed_table`
+    (one point, the constant speed, without a speed profile), then the load part m, the m
+    times, T_k - T_0 [N m] and the m slopes [N m/s] (one point, 0, without a load profile),
+    then the force entries: their count and (DOF index, g_alpha [N m s^2], g_load [-]) each.
+
+    g_alpha = -M u + (u^T M u) e_drive: the d'Alembert force of the nominal rotation u
+    (:func:`nominal_rotation`) with the input shaft's angular acceleration alpha, and the
+    drive's share of it; g_load = -e_load + (R_pin / R_ge) e_drive: the load torque's change on
+    the output shaft and the drive torque that balances it (as ``input_torque``'s default). So
+    u^T g = 0: the rigid-body rotation is not driven, and the vibratory angles do not drift.
+    """
+    speed, load = system_profiles(system)
+    if speed is None and load is None:
+        return None
+    table = speed_table(speed.times, speed.speeds) if speed is not None else speed_table((0.0,), (1.0,))
+    if load is not None:
+        tl = np.asarray(load.times, dtype=float)
+        dT = np.asarray(load.torques, dtype=float) - float(load.torques[0])
+        slope = np.append(np.diff(dT) / np.diff(tl), 0.0)
+        load_part = np.concatenate(([float(tl.size)], tl, dT, slope))
+    else:
+        load_part = np.array([1.0, 0.0, 0.0, 0.0])
+    names = list(system.dof_names)
+    u = nominal_rotation(system)
+    mu = system.mass_matrix @ u
+    drive, brake = names.index(DRIVE_DOF), names.index(LOAD_DOF)
+    g_alpha = -mu
+    g_alpha[drive] += float(u @ mu)
+    g_load = np.zeros(len(names))
+    g_load[brake] -= 1.0
+    g_load[drive] += system.geometry.base_radius_pinion / system.geometry.base_radius_gear
+    if speed is None:
+        g_alpha[:] = 0.0
+    rows = [(float(i), g_alpha[i], g_load[i]) for i in range(len(names)) if g_alpha[i] != 0.0 or g_load[i] != 0.0]
+    entries = np.array([float(len(rows))] + [x for row in rows for x in row])
+    return np.concatenate((table, load_part, entries))

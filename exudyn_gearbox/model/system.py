@@ -24,7 +24,7 @@ from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.model.components import Assembly, LinearLink, assemble
 from exudyn_gearbox.model.kernel import force_plan, kernel_source, load_kernel
 from exudyn_gearbox.model.kernel_templates import PLAN_PROFILE
-from exudyn_gearbox.model.profile import profile_table, system_speed_profile
+from exudyn_gearbox.model.profile import profile_table
 from exudyn_gearbox.model.kinematics import with_nominal_channels
 from exudyn_gearbox.model.linear_structure import linear_arguments
 from exudyn_gearbox.layout import concatenate_layouts
@@ -126,10 +126,14 @@ class GearboxSystem:
         layout, starts = concatenate_layouts([(t.name, t.layout) for t in self.terms])
         data = np.concatenate([t.data for t in self.terms]) if self.terms else np.zeros(0)
         plan = force_plan(self.terms)
-        profile = system_speed_profile(self)
-        if profile is not None:  # the speed profile's table after the terms' data (model/profile.py)
+        profile = profile_table(self)
+        if profile is not None:  # the profile table after the terms' data (model/profile.py)
             plan[PLAN_PROFILE] = data.size
-            data = np.concatenate((data, profile_table(profile.times, profile.speeds)))
+            for t in self.terms:  # a term that reads the speed ratio: the table's offset from its start
+                if "profile_offset" in t.layout.names:
+                    start = starts[t.name]
+                    data[start + t.layout.offset("profile_offset")] = data.size - start
+            data = np.concatenate((data, profile))
         idx = [plan] + [self.dofs.indices(t.dofs) for t in self.terms]
         idx_starts, position = {}, plan.size
         for t, block in zip(self.terms, idx[1:]):

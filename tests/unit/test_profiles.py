@@ -79,3 +79,44 @@ def test_run_up_mesh_phase_is_the_integral_and_a_second_profile_compiles_nothing
     before = _compiled.compilations()
     _run({"operating.speed_profile.times": [0.0, 0.2, 0.4], "operating.speed_profile.speeds": [20.0, 40.0, 5.0]})
     assert _compiled.compilations() == before
+
+
+def _mean(r, name, a, b):
+    window = (r.time >= a) & (r.time < b)
+    return float(r[name][window].mean())
+
+
+def test_load_step_moves_the_mean_mesh_force_to_t_over_rb2():
+    """30 -> 60 N m between 0.05 and 0.06 s at 30 Hz: the mean mesh force follows T / r_b2 (the
+    drive torque follows the load, so the angles settle); 2 % (the issue's bound) after the
+    transient, where the mesh-period ripple averages out over many periods."""
+    system, r = _run({"operating.load_profile.times": [0.0, 0.05, 0.06],
+                      "operating.load_profile.torques": [30.0, 30.0, 60.0]}, t_end=0.15,
+                     channels=("mesh_force", "theta_f1"))
+    rb2 = system.geometry.base_radius_gear
+    assert _mean(r, "mesh_force", 0.02, 0.05) == pytest.approx(30.0 / rb2, rel=0.02)
+    assert _mean(r, "mesh_force", 0.1, 0.15) == pytest.approx(60.0 / rb2, rel=0.02)
+    assert abs(_mean(r, "theta_f1", 0.1, 0.15)) < 1e-2  # no drift of the vibratory angle [rad]
+
+
+def test_run_up_mesh_force_carries_the_output_inertia():
+    """10 -> 50 Hz in 0.5 s: alpha = 2 pi 80 rad/s^2 on the input shaft; the mesh accelerates the
+    gear and the brake's rotor as well as carrying the load, F = (T + (J_ge + J_f2) r alpha) /
+    r_b2 (r = z1 / z2), 17 N above T / r_b2; 1 % (the mean over 0.1 s of a transient-free run)."""
+    system, r = _run(RUN_UP, t_end=0.1, channels=("mesh_force", "theta_f1", "theta_f2"))
+    g, s = system.params.gear, system.params.shafts
+    alpha = 2.0 * math.pi * 80.0
+    expected = (30.0 + (g.inertia_gear + s.inertia_output) * g.teeth_pinion / g.teeth_gear * alpha) \
+        / system.geometry.base_radius_gear
+    assert _mean(r, "mesh_force", 0.03, 0.1) == pytest.approx(expected, rel=0.01)
+    assert abs(_mean(r, "mesh_force", 0.03, 0.1) - 30.0 / system.geometry.base_radius_gear) > 10.0
+
+
+def test_exudyn_separate_build_refuses_a_profile():
+    pytest.importorskip("exudyn")
+    from exudyn_gearbox.backends import exudyn_backend
+
+    s = with_overrides(load_run("default"), RUN_UP, t_end=0.001)
+    system = build_system(s.params, duration=s.solver.t_end)
+    with pytest.raises(ParameterError, match="not with the Exudyn build of one object per force term"):
+        exudyn_backend.simulate(system, s.solver, check_stability=False, connectors="separate")
