@@ -120,3 +120,32 @@ def test_exudyn_separate_build_refuses_a_profile():
     system = build_system(s.params, duration=s.solver.t_end)
     with pytest.raises(ParameterError, match="not with the Exudyn build of one object per force term"):
         exudyn_backend.simulate(system, s.solver, check_stability=False, connectors="separate")
+
+
+def test_exudyn_fused_build_follows_the_profile_as_numpy_does():
+    """Run-up and load ramp on both backends with the same RK4 step: the same force kernel and
+    profile table, so the responses agree to round-off (1e-10 of the signal)."""
+    pytest.importorskip("exudyn")
+    from exudyn_gearbox.backends import exudyn_backend
+
+    overrides = {**RUN_UP, "operating.load_profile.times": [0.0, 0.005], "operating.load_profile.torques": [30.0, 40.0],
+                 "outputs.channels": ["mesh_force", "a_r1", "theta_f1"]}
+    s = with_overrides(load_run("default"), overrides, t_end=0.01)
+    system = build_system(s.params, duration=s.solver.t_end)
+    ours = numpy_backend.simulate(system, s.solver, check_stability=False)
+    theirs = exudyn_backend.simulate(system, s.solver, check_stability=False)
+    for name in ("mesh_force", "a_r1", "theta_f1"):
+        scale = np.max(np.abs(ours[name]))
+        assert np.max(np.abs(ours[name] - theirs[name])) < 1e-10 * scale, name
+
+
+def test_metadata_and_summary_record_the_profiles():
+    from exudyn_gearbox.summary import simulation_summary
+
+    _, r = _run({**RUN_UP, "operating.load_profile.times": [0.0, 1.0], "operating.load_profile.torques": [5.0, 9.0]},
+                t_end=0.002)
+    assert r.metadata["speed_profile"] == {"times": [0.0, 0.5], "speeds": [10.0, 50.0]}
+    assert r.metadata["load_profile"] == {"times": [0.0, 1.0], "torques": [5.0, 9.0]}
+    assert r.metadata["input_speed_hz"] == 10.0  # the start of the profile
+    summary = simulation_summary(r, ())
+    assert summary["speed_profile"]["speeds"] == [10.0, 50.0]
