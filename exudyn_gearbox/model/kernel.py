@@ -162,7 +162,7 @@ def kernel_source(terms) -> str:
         "def nonlinear_forces(t, q, v, data, idx, out, aux, mask):",
         '    """Add every force term of the plan at (t, q, v) to ``out`` and fill ``aux``."""',
         "    if idx[PLAN_PROFILE] >= 0:  # a profile: its forces at t, then every phase from the nominal time",
-        "        profile_forces(t, data, idx[PLAN_PROFILE] & INDEX_MASK, out)",
+        "        profile_forces(t, v, data, idx[PLAN_PROFILE] & INDEX_MASK, out)",
         "        t = nominal_time(t, data, idx[PLAN_PROFILE] & INDEX_MASK)",
         "    for k in range(idx[PLAN_N_TERMS]):",
         f"        row = {row}k",

@@ -230,18 +230,21 @@ def nominal_time(t, data, p0):
     return data[p0 + 1 + 2 * n + k] + (data[p0 + 1 + n + k] + 0.5 * data[p0 + 1 + 3 * n + k] * tau) * tau
 
 
-def profile_forces(t, data, p0, out):
+def profile_forces(t, v, data, p0, out):
     """Add the time-dependent generalised forces of a profile run at time t [s] to ``out``:
     per entry (DOF, g_alpha, g_load) of the table at ``data[p0:]``, g_alpha alpha(t) + g_load
     (T_load(t) - T_load(0)), alpha(t) the nominal angular acceleration of the input shaft
     [rad/s^2] (piecewise constant) and T_load the load profile [N m] (piecewise linear, held):
     the d'Alembert torques of the accelerating nominal rotation, the load's change and the
-    drive torque that balances both (:func:`exudyn_gearbox.model.profile.profile_table`)."""
+    drive torque that balances both; then per gyroscopic entry (i, j, G_ij) -(s(t) - 1) G_ij
+    v_j, the gyroscopic forces of the spin's change from its start, s(t) = f(t) / f(0)
+    (:func:`exudyn_gearbox.model.profile.profile_table`)."""
     n = int(data[p0])
     k = n - 1
     while k > 0 and data[p0 + 1 + k] > t:
         k -= 1
     alpha = data[p0 + 1 + 4 * n] * data[p0 + 1 + 3 * n + k]
+    ds = data[p0 + 1 + n + k] + data[p0 + 1 + 3 * n + k] * (t - data[p0 + 1 + k]) - 1.0
     q0 = p0 + 2 + 4 * n
     m = int(data[q0])
     j = m - 1
@@ -249,9 +252,14 @@ def profile_forces(t, data, p0, out):
         j -= 1
     load = data[q0 + 1 + m + j] + data[q0 + 1 + 2 * m + j] * (t - data[q0 + 1 + j])
     r0 = q0 + 1 + 3 * m
-    for e in range(int(data[r0])):
+    n_entries = int(data[r0])
+    for e in range(n_entries):
         b = r0 + 1 + 3 * e
         out[int(data[b])] += data[b + 1] * alpha + data[b + 2] * load
+    g0 = r0 + 1 + 3 * n_entries
+    for e in range(int(data[g0])):
+        b = g0 + 1 + 3 * e
+        out[int(data[b])] -= ds * data[b + 2] * v[int(data[b + 1])]
 
 
 def zone_bits(mask, shift):

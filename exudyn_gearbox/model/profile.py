@@ -26,7 +26,8 @@ import numpy as np
 from exudyn_gearbox._compiled import njit
 from exudyn_gearbox.errors import ParameterError
 
-__all__ = ["nominal_rotation", "profile_speed_ratio", "profile_table", "speed_table", "system_profiles"]
+__all__ = ["gyroscopic_matrix", "nominal_rotation", "profile_speed_ratio", "profile_table", "speed_table",
+           "system_profiles"]
 
 INPUT_ROTATIONS = ("theta_f1", "theta_pin")
 """Rotation DOFs of the paper gearbox's input shaft (nominal speed f), and of its output shaft:"""
@@ -91,7 +92,9 @@ def profile_table(system) -> np.ndarray | None:
     """The profile table of ``system`` (None at constant speed and load): :func:`speed_table`
     (one point, the constant speed, without a speed profile), then the load part m, the m
     times, T_k - T_0 [N m] and the m slopes [N m/s] (one point, 0, without a load profile),
-    then the force entries: their count and (DOF index, g_alpha [N m s^2], g_load [-]) each.
+    then the force entries: their count and (DOF index, g_alpha [N m s^2], g_load [-]) each,
+    then the gyroscopic entries of a speed profile: their count and (i, j, G_ij [N s/m]) each
+    (:func:`gyroscopic_matrix`; none without a speed profile).
 
     g_alpha = -M u + (u^T M u) e_drive: the d'Alembert force of the nominal rotation u
     (:func:`nominal_rotation`) with the input shaft's angular acceleration alpha, and the
@@ -123,4 +126,19 @@ def profile_table(system) -> np.ndarray | None:
         g_alpha[:] = 0.0
     rows = [(float(i), g_alpha[i], g_load[i]) for i in range(len(names)) if g_alpha[i] != 0.0 or g_load[i] != 0.0]
     entries = np.array([float(len(rows))] + [x for row in rows for x in row])
-    return np.concatenate((table, load_part, entries))
+    gyro = gyroscopic_matrix(system) if speed is not None else np.zeros((0, 0))
+    pairs = [(float(i), float(j), gyro[i, j]) for i, j in zip(*np.nonzero(gyro))]
+    gyro_entries = np.array([float(len(pairs))] + [x for row in pairs for x in row])
+    return np.concatenate((table, load_part, entries, gyro_entries))
+
+
+def gyroscopic_matrix(system) -> np.ndarray:
+    """sum over the element blocks of spin_speed G_e [N s/m]: the gyroscopic part of the damping
+    matrix at the start speed (n x n), which a speed profile scales by s(t) = f(t) / f(0) (each
+    block's spin is its shaft's speed, a fixed ratio of the input speed)."""
+    g = np.zeros((system.n_dof, system.n_dof))
+    for block in system.assembly.blocks:
+        if block.gyroscopic is not None and block.spin_speed != 0.0:
+            idx = system.dofs.indices(block.dofs)
+            g[np.ix_(idx, idx)] += block.spin_speed * np.asarray(block.gyroscopic, float)
+    return g

@@ -25,7 +25,7 @@ from exudyn_gearbox.model.components import Assembly, LinearLink, assemble
 from exudyn_gearbox.model.kernel import force_plan, kernel_source, load_kernel
 from exudyn_gearbox.model.kernel_templates import PLAN_PROFILE
 from exudyn_gearbox.model.profile import profile_table
-from exudyn_gearbox.model.kinematics import with_nominal_channels
+from exudyn_gearbox.model.kinematics import input_shaft_motion, with_nominal_channels
 from exudyn_gearbox.model.linear_structure import linear_arguments
 from exudyn_gearbox.layout import concatenate_layouts
 from exudyn_gearbox.parameters import GearboxParameters
@@ -422,6 +422,17 @@ def _mesh_crack_block(params) -> dict:
             "crack_tooth": float(crack.tooth)}
 
 
+def nominal_duration(operating, duration: float) -> float:
+    """The length [s] of the nominal time (``model/profile.py``) that a run of ``duration`` [s]
+    covers: ``duration`` at constant speed, int_0^duration f dt / f(0) with a speed profile (the
+    terms' phases, the cage-slip tables among them, are counted in it)."""
+    profile = getattr(operating, "speed_profile", None)
+    if profile is None:
+        return duration
+    angle, _ = input_shaft_motion([duration], profile.times, profile.speeds)
+    return float(angle[0] / (2.0 * math.pi * profile.speeds[0]))
+
+
 def pair_physics(params, load_torque: float, driver_torque: float | None = None) -> dict:
     """The derived physics of one gear pair, computed once (:func:`build_system`; a gear train's
     builder calls it per mesh, :mod:`~exudyn_gearbox.model.train_components`).
@@ -505,7 +516,8 @@ def build_system(params: GearboxParameters, components=None, duration: float = 0
         from exudyn_gearbox.model.shafts import check_element_count
 
         check_element_count(params.shafts)
-    pair = pair_physics(params, params.operating.load_torque)
+    load = params.operating.load_profile
+    pair = pair_physics(params, max(load.torques) if load is not None else params.operating.load_torque)
     geometry, table, k_mean, mesh_damping = pair["geometry"], pair["table"], pair["k_mean"], pair["mesh_damping"]
     warnings = pair["warnings"]
     warnings += angle_unit_warnings(params)
@@ -525,7 +537,7 @@ def build_system(params: GearboxParameters, components=None, duration: float = 0
         "mesh_table_data": table.kernel_data(),
         "mesh_mean_stiffness": k_mean,
         "mesh_crack": pair["crack"],
-        "duration_s": float(duration),
+        "duration_s": nominal_duration(params.operating, float(duration)),
     }
     if components is None:
         components = paper_components

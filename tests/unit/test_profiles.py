@@ -149,3 +149,37 @@ def test_metadata_and_summary_record_the_profiles():
     assert r.metadata["input_speed_hz"] == 10.0  # the start of the profile
     summary = simulation_summary(r, ())
     assert summary["speed_profile"]["speeds"] == [10.0, 50.0]
+
+
+def test_beam_shafts_gyroscopic_forces_follow_the_spin():
+    """Flexible set (gyroscopic beam shafts), run-up: at t = 0.25 s (s = f / f(0) = 3) the
+    velocity-dependent part of the nonlinear forces exceeds that of the constant-speed system
+    at the same nominal time by -(s - 1) G v, G the gyroscopic part of C at the start speed."""
+    from exudyn_gearbox.model.kernel_templates import PLAN_PROFILE, nominal_time
+    from exudyn_gearbox.model.profile import gyroscopic_matrix
+
+    def system_of(overrides):
+        s = with_overrides(load_run("flexible"), overrides, t_end=0.5)
+        return build_system(s.params, duration=s.solver.t_end)
+
+    profiled, constant = system_of(RUN_UP), system_of({"operating.input_speed": 10.0})
+    gyro = gyroscopic_matrix(constant)
+    assert np.count_nonzero(gyro) > 0
+    t = 0.25
+    tau = nominal_time(t, profiled.force_data, int(profiled.force_index[PLAN_PROFILE]))
+    rng = np.random.default_rng(1)
+    q = np.zeros(profiled.n_dof)
+    v = 1e-3 * rng.standard_normal(profiled.n_dof)
+
+    def velocity_part(system, time):
+        forces = []
+        for vel in (v, np.zeros_like(v)):
+            out, aux = np.zeros(system.n_dof), np.zeros(len(system.aux_names))
+            system.kernel.nonlinear_forces(time, q, vel, system.force_data, system.force_index, out, aux, -1)
+            forces.append(out)
+        return forces[0] - forces[1]
+
+    extra = velocity_part(profiled, t) - velocity_part(constant, tau)
+    expected = -(3.0 - 1.0) * gyro @ v
+    # round-off of forces of size |C v| (the mesh damping dominates): 1e-9 of the largest
+    np.testing.assert_allclose(extra, expected, rtol=0.0, atol=1e-9 * np.max(np.abs(velocity_part(constant, tau))))
