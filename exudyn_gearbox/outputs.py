@@ -238,8 +238,8 @@ def make_result(system, time, rows: dict, outputs: ResolvedOutputs, metadata: di
         "mesh_frequency_hz": system.mesh_frequency,
         "input_speed_hz": system.input_speed,
         "output_speed_hz": system.output_speed,
-        "speed_profile": profile_metadata(system.params.operating.speed_profile, "speeds"),
-        "load_profile": profile_metadata(system.params.operating.load_profile, "torques"),
+        "speed_profile": profile_metadata(getattr(system.params.operating, "speed_profile", None), "speeds"),
+        "load_profile": profile_metadata(getattr(system.params.operating, "load_profile", None), "torques"),
         "bearing_frequencies_hz": system.bearing_frequencies(),
         "named_frequencies_hz": named_frequencies(system).as_dict(),  # exudyn_gearbox/frequencies.py
         "channels": channel_metadata(outputs.channels),
