@@ -26,8 +26,8 @@ import numpy as np
 from exudyn_gearbox._compiled import njit
 from exudyn_gearbox.errors import ParameterError
 
-__all__ = ["gyroscopic_matrix", "nominal_rotation", "profile_speed_ratio", "profile_table", "speed_table",
-           "system_profiles"]
+__all__ = ["gyroscopic_matrix", "nominal_rotation", "peak_speed_system", "profile_speed_ratio", "profile_table",
+           "speed_table", "system_profiles"]
 
 INPUT_ROTATIONS = ("theta_f1", "theta_pin")
 """Rotation DOFs of the paper gearbox's input shaft (nominal speed f), and of its output shaft:"""
@@ -130,6 +130,24 @@ def profile_table(system) -> np.ndarray | None:
     pairs = [(float(i), float(j), gyro[i, j]) for i, j in zip(*np.nonzero(gyro))]
     gyro_entries = np.array([float(len(pairs))] + [x for row in pairs for x in row])
     return np.concatenate((table, load_part, entries, gyro_entries))
+
+
+def peak_speed_system(system):
+    """The system at the constant highest speed of its speed profile (no profiles, the start
+    load), for the step check of an explicit run (:func:`~exudyn_gearbox.model.stability.
+    require_explicit_stable`); None without a speed profile or if the profile never exceeds
+    its start speed."""
+    from dataclasses import replace
+
+    from exudyn_gearbox.model.system import build_system
+
+    speed, _ = system_profiles(system)
+    if speed is None or speed.max_speed <= speed.speeds[0]:
+        return None
+    op = system.params.operating
+    params = replace(system.params, operating=replace(op, input_speed=speed.max_speed, speed_profile=None,
+                                                      load_profile=None))
+    return build_system(params)
 
 
 def gyroscopic_matrix(system) -> np.ndarray:

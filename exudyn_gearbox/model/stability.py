@@ -99,11 +99,18 @@ def require_explicit_stable(system, dt: float, advice: str = SIMULATE_ADVICE) ->
     ``advice`` ends the message: what the calling command offers (its own options), by default
     :data:`SIMULATE_ADVICE`; ``{max_dt}`` in it is replaced by the largest stable step [s].
     """
+    from exudyn_gearbox.model.profile import peak_speed_system
+
     check = stability_check(system, dt)
+    at = ""
+    peak = peak_speed_system(system) if check["stable"] else None
+    if peak is not None:  # a speed profile: the step must also be stable at its highest speed
+        system, check = peak, stability_check(peak, dt)
+        at = f" at the speed profile's highest speed, {peak.input_speed:.4g} Hz"
     if not check["stable"]:
         p = system.params
         raise StiffSystemError(
-            f"parameter set {p.name!r} is too stiff for RK4 at dt = {dt:.3g} s: the largest "
+            f"parameter set {p.name!r} is too stiff for RK4 at dt = {dt:.3g} s{at}: the largest "
             f"eigenvalue of the linearised system is |lambda| = {check['max_abs_eigenvalue']:.3g} 1/s "
             f"({_largest_dampings(system)}), so RK4 needs "
             f"dt < {check['max_stable_dt']:.3g} s; " + advice.replace("{max_dt}", f"{check['max_stable_dt']:.3g}")

@@ -183,3 +183,24 @@ def test_beam_shafts_gyroscopic_forces_follow_the_spin():
     expected = -(3.0 - 1.0) * gyro @ v
     # round-off of forces of size |C v| (the mesh damping dominates): 1e-9 of the largest
     np.testing.assert_allclose(extra, expected, rtol=0.0, atol=1e-9 * np.max(np.abs(velocity_part(constant, tau))))
+
+
+def test_step_check_covers_the_highest_speed(monkeypatch):
+    """An explicit run's stability check linearises at the start and again at the profile's
+    highest speed (a constant-speed system at 50 Hz, no profile)."""
+    from exudyn_gearbox.model import stability
+
+    seen = []
+    original = stability.stability_check
+
+    def recording(system, dt):
+        seen.append((system.input_speed, system.params.operating.speed_profile is None))
+        return original(system, dt)
+
+    monkeypatch.setattr(stability, "stability_check", recording)
+    s = with_overrides(load_run("default"), RUN_UP, t_end=0.001)
+    stability.require_explicit_stable(build_system(s.params, duration=0.001), s.solver.dt)
+    assert seen == [(10.0, False), (50.0, True)]
+    seen.clear()
+    stability.require_explicit_stable(build_system(load_run("default").params), s.solver.dt)
+    assert seen == [(30.0, True)]  # no profile: one check
