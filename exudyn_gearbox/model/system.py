@@ -23,7 +23,9 @@ from exudyn_gearbox.errors import ParameterError
 
 from exudyn_gearbox.model.components import Assembly, LinearLink, assemble
 from exudyn_gearbox.model.kernel import force_plan, kernel_source, load_kernel
-from exudyn_gearbox.model.kinematics import with_nominal_channels
+from exudyn_gearbox.model.kernel_templates import PLAN_PROFILE
+from exudyn_gearbox.model.profile import profile_table
+from exudyn_gearbox.model.kinematics import input_shaft_motion, with_nominal_channels
 from exudyn_gearbox.model.linear_structure import linear_arguments
 from exudyn_gearbox.layout import concatenate_layouts
 from exudyn_gearbox.parameters import GearboxParameters
@@ -124,6 +126,14 @@ class GearboxSystem:
         layout, starts = concatenate_layouts([(t.name, t.layout) for t in self.terms])
         data = np.concatenate([t.data for t in self.terms]) if self.terms else np.zeros(0)
         plan = force_plan(self.terms)
+        profile = profile_table(self)
+        if profile is not None:  # the profile table after the terms' data (model/profile.py)
+            plan[PLAN_PROFILE] = data.size
+            for t in self.terms:  # a term that reads the speed ratio: the table's offset from its start
+                if "profile_offset" in t.layout.names:
+                    start = starts[t.name]
+                    data[start + t.layout.offset("profile_offset")] = data.size - start
+            data = np.concatenate((data, profile))
         idx = [plan] + [self.dofs.indices(t.dofs) for t in self.terms]
         idx_starts, position = {}, plan.size
         for t, block in zip(self.terms, idx[1:]):
@@ -412,6 +422,17 @@ def _mesh_crack_block(params) -> dict:
             "crack_tooth": float(crack.tooth)}
 
 
+def nominal_duration(operating, duration: float) -> float:
+    """The length [s] of the nominal time (``model/profile.py``) that a run of ``duration`` [s]
+    covers: ``duration`` at constant speed, int_0^duration f dt / f(0) with a speed profile (the
+    terms' phases, the cage-slip tables among them, are counted in it)."""
+    profile = getattr(operating, "speed_profile", None)
+    if profile is None:
+        return duration
+    angle, _ = input_shaft_motion([duration], profile.times, profile.speeds)
+    return float(angle[0] / (2.0 * math.pi * profile.speeds[0]))
+
+
 def pair_physics(params, load_torque: float, driver_torque: float | None = None) -> dict:
     """The derived physics of one gear pair, computed once (:func:`build_system`; a gear train's
     builder calls it per mesh, :mod:`~exudyn_gearbox.model.train_components`).
@@ -495,7 +516,8 @@ def build_system(params: GearboxParameters, components=None, duration: float = 0
         from exudyn_gearbox.model.shafts import check_element_count
 
         check_element_count(params.shafts)
-    pair = pair_physics(params, params.operating.load_torque)
+    load = params.operating.load_profile
+    pair = pair_physics(params, max(load.torques) if load is not None else params.operating.load_torque)
     geometry, table, k_mean, mesh_damping = pair["geometry"], pair["table"], pair["k_mean"], pair["mesh_damping"]
     warnings = pair["warnings"]
     warnings += angle_unit_warnings(params)
@@ -515,7 +537,7 @@ def build_system(params: GearboxParameters, components=None, duration: float = 0
         "mesh_table_data": table.kernel_data(),
         "mesh_mean_stiffness": k_mean,
         "mesh_crack": pair["crack"],
-        "duration_s": float(duration),
+        "duration_s": nominal_duration(params.operating, float(duration)),
     }
     if components is None:
         components = paper_components
