@@ -484,8 +484,7 @@ TEMPLATES = (stage_acceleration, acceleration, next_contact_change, rk4_substep,
              store_sample, rk4_chunk, rk4_aligned_chunk, aux_history, exudyn_force)
 """Functions compiled in each generated kernel module, in this order."""
 
-INLINED = ("stage_acceleration", "rk4_substep", "state_status", "zone_bits", "nominal_time", "profile_forces",
-           "store_sample")
+INLINED = ("stage_acceleration", "rk4_substep", "state_status", "zone_bits", "store_sample")
 """Templates compiled with numba's ``inline="always"``: inlined into their callers at numba's
 level, so that an RK4 step is mostly one function. A call of a compiled function costs an NRT
 reference-count increment and decrement of most of its array arguments (with the 16 arrays of
