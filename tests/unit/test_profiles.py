@@ -204,3 +204,18 @@ def test_step_check_covers_the_highest_speed(monkeypatch):
     seen.clear()
     stability.require_explicit_stable(build_system(load_run("default").params), s.solver.dt)
     assert seen == [(30.0, True)]  # no profile: one check
+
+
+def test_a_constant_that_a_profile_replaces_is_refused_not_dropped():
+    """--speed-hz 40 with a speed profile from 10 Hz would be lost without a word: refused in one
+    line naming both; the profile's own first value (the start) is accepted."""
+    from exudyn_gearbox.simulation import with_overrides
+
+    profile = {"operating.speed_profile.times": [0.0, 2.0], "operating.speed_profile.speeds": [10.0, 50.0]}
+    with pytest.raises(ParameterError, match=r"operating.input_speed = 40.0: operating.speed_profile is given"):
+        with_overrides(load_run("default"), {**profile, "operating.input_speed": 40.0})
+    torque = {"operating.load_profile.times": [0.0, 1.0], "operating.load_profile.torques": [30.0, 60.0]}
+    with pytest.raises(ParameterError, match=r"operating.load_torque = 10.0: operating.load_profile"):
+        with_overrides(load_run("default"), {**torque, "operating.load_torque": 10.0})
+    same = with_overrides(load_run("default"), {**profile, "operating.input_speed": 10.0})
+    assert same.params.operating.input_speed == 10.0
