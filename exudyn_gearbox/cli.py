@@ -20,7 +20,7 @@ from exudyn_gearbox.errors import GearboxError
 from exudyn_gearbox.parameters.overrides import overridden_paths
 from exudyn_gearbox.parameters.train_run import is_train
 from exudyn_gearbox.progress import Progress
-from exudyn_gearbox.info_text import info_lines, overridden_line
+from exudyn_gearbox.info_text import channel_entries, info_lines, overridden_line
 from exudyn_gearbox.summary import channel_lines
 
 EXIT_USAGE = 2
@@ -85,10 +85,15 @@ def _info_train(args, setup, system) -> int:
     if args.mesh_stiffness is not None or args.backend == "exudyn":
         raise GearboxError("info --mesh-stiffness and --backend exudyn: not built yet for gear trains")
     data = train_info_data(setup, system, channels=args.channels)
+    return _print_info(args, data, train_info_lines)
+
+
+def _print_info(args, data: dict, lines) -> int:
+    """Print an ``info`` report: JSON, or its readable ``lines(data)`` with the warnings on stderr."""
     if args.json:
         _print_json(data)
         return 0
-    print("\n".join(train_info_lines(data)))
+    print("\n".join(lines(data)))
     for text in data["warnings"]:
         print(f"warning: {text}", file=sys.stderr)
     return 0
@@ -112,20 +117,13 @@ def cmd_info(args) -> int:
 
         data["exudyn"] = build_gearbox(system).item_counts()
     if args.channels:
-        data["channels"] = [{"name": ch.name, "unit": ch.unit, "description": ch.description}
-                            for ch in system.channels]
+        data["channels"] = channel_entries(system)
     if args.mesh_stiffness is not None:
         curve = mesh_stiffness_curve(system.mesh_table, params.gear.teeth_pinion, args.mesh_samples)
         written = write_text_atomically(args.mesh_stiffness, mesh_stiffness_csv(curve, params.name),
                                         args.force, "--mesh-stiffness")
         data["mesh_stiffness_csv"] = str(written)
-    if args.json:
-        _print_json(data)
-        return 0
-    print("\n".join(info_lines(data)))
-    for text in data["warnings"]:
-        print(f"warning: {text}", file=sys.stderr)
-    return 0
+    return _print_info(args, data, info_lines)
 
 
 # --- simulate ----------------------------------------------------------------------------

@@ -52,6 +52,14 @@ def info_lines(data: dict) -> list[str]:
         out.append("exudyn items: " + json.dumps(data["exudyn"]))
     if data.get("mesh_stiffness_csv"):
         out.append(f"mesh-stiffness curve written: {data['mesh_stiffness_csv']}")
-    for ch in data.get("channels", ()):
-        out.append(f"  {ch['name']:<16} [{ch['unit']}]  {ch['description']}")
-    return out
+    return out + channel_lines(data)
+
+
+def channel_entries(system) -> list[dict]:
+    """The channel registry of ``system`` as ``info --channels`` reports it: name, unit, description."""
+    return [{"name": ch.name, "unit": ch.unit, "description": ch.description} for ch in system.channels]
+
+
+def channel_lines(data: dict) -> list[str]:
+    """The readable lines of the ``channels`` entry of an ``info`` report (none without it)."""
+    return [f"  {ch['name']:<16} [{ch['unit']}]  {ch['description']}" for ch in data.get("channels", ())]

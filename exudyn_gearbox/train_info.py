@@ -9,6 +9,7 @@ frequencies), from the :class:`~exudyn_gearbox.model.train_components.TrainSyste
 from __future__ import annotations
 
 from exudyn_gearbox.errors import ParameterError
+from exudyn_gearbox.info_text import channel_entries, channel_lines
 from exudyn_gearbox.parameters.train_kinematics import input_torque, mean_mesh_forces, shaft_layout
 
 
@@ -60,8 +61,7 @@ def train_info_data(setup, system, channels: bool = False) -> dict:
     and, with ``channels``, the channel registry."""
     data = train_quantities(setup.params, system, tuple(setup.overrides))
     if channels:
-        data["channels"] = [{"name": ch.name, "unit": ch.unit, "description": ch.description}
-                            for ch in system.channels]
+        data["channels"] = channel_entries(system)
     return data
 
 
@@ -86,6 +86,4 @@ def train_info_lines(data: dict) -> list[str]:
         lines.append(f"  {b['name']} ({b['designation']}, shaft {b['shaft']} at {b['shaft_speed_hz']:.4g} Hz): "
                      f"FTF {b['ftf_hz']:.4g} Hz, BPFO {b['bpfo_hz']:.4g} Hz, BPFI {b['bpfi_hz']:.4g} Hz, "
                      f"BSF {b['bsf_hz']:.4g} Hz")
-    for ch in data.get("channels", ()):
-        lines.append(f"  {ch['name']:<16} [{ch['unit']}]  {ch['description']}")
-    return lines
+    return lines + channel_lines(data)
