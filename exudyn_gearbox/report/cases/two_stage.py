@@ -29,7 +29,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from exudyn_gearbox.report.cases._common import checks_sentence, fmt, run_failed, save, verdict
+from exudyn_gearbox.report.cases._common import checks_sentence, fmt, run_failed, save, truncate, verdict
 from exudyn_gearbox.report.protocol import CaseResult, Figure, Table, Task
 
 ID = "two_stage"
@@ -88,12 +88,7 @@ def run_two_stage(overrides: dict, t_end: float) -> dict:
 
     result = simulate(with_overrides(load_run(SET), overrides, t_end=t_end), backend="numpy")
     after = result.time >= TRANSIENT
-    spectra = {}
-    for name in SIGNALS:
-        s = amplitude_spectrum(result, name, t_start=TRANSIENT)
-        keep = s.frequency <= F_MAX
-        spectra[name] = {"frequency": s.frequency[keep], "amplitude": s.amplitude[keep], "resolution": s.resolution,
-                         "spectrum": s}
+    spectra = {name: truncate(amplitude_spectrum(result, name, t_start=TRANSIENT), F_MAX) for name in SIGNALS}
     forces = {m: float(np.mean(result[f"mesh_force_{m}"][after])) for m in ("stage1", "stage2")}
     return {"spectra": spectra, "mean_forces": forces}
 
@@ -114,17 +109,16 @@ def run(ctx) -> list[Task]:
             Task(("two_stage", "modes"), run_modes, (), 6.0)]
 
 
-def _line(spec: dict, f: float) -> float:
+def _line(spec, f: float) -> float:
     from exudyn_gearbox.analysis.lines import line_amplitude
 
-    return float(line_amplitude(spec["spectrum"], f)["amplitude"])
+    return float(line_amplitude(spec, f)["amplitude"])
 
 
-def _floor(spec: dict, f: float) -> float:
+def _floor(spec, f: float) -> float:
     """Median amplitude within +-FLOOR_BAND_HZ of f, the bins of the line itself left out."""
-    fr, amp = spec["frequency"], spec["amplitude"]
-    near = (np.abs(fr - f) < FLOOR_BAND_HZ) & (np.abs(fr - f) > 3 * spec["resolution"])
-    return float(np.median(amp[near]))
+    near = (np.abs(spec.frequency - f) < FLOOR_BAND_HZ) & (np.abs(spec.frequency - f) > 3 * spec.resolution)
+    return float(np.median(spec.amplitude[near]))
 
 
 def evaluate(ctx, outputs) -> CaseResult:
@@ -208,7 +202,7 @@ def render(ctx, outputs, result) -> list[Figure]:
     fig, axes = plt.subplots(len(SIGNALS), 1, figsize=(9, 2.6 * len(SIGNALS)), sharex=True)
     for ax, name in zip(axes, SIGNALS):
         spec = healthy["spectra"][name]
-        ax.semilogy(spec["frequency"], spec["amplitude"], lw=0.6, color="C0")
+        ax.semilogy(spec.frequency, spec.amplitude, lw=0.6, color="C0")
         for mesh, color in (("stage1", "C3"), ("stage2", "C2")):
             for k in range(1, int(F_MAX // f_m[mesh]) + 1):
                 ax.axvline(k * f_m[mesh], color=color, ls=":", lw=0.8,
@@ -226,8 +220,8 @@ def render(ctx, outputs, result) -> list[Figure]:
     for ax, name in zip(axes, SIGNALS):
         for run_, label, color in ((healthy, "without errors", "C0"), (errors, "ISO 6 on stage 2", "C1")):
             spec = run_["spectra"][name]
-            near = np.abs(spec["frequency"] - f2) <= 3.5 * fmid
-            ax.semilogy(spec["frequency"][near], spec["amplitude"][near], lw=0.9, color=color, label=label)
+            near = np.abs(spec.frequency - f2) <= 3.5 * fmid
+            ax.semilogy(spec.frequency[near], spec.amplitude[near], lw=0.9, color=color, label=label)
         for s in (-2, -1, 1, 2):
             ax.axvline(f2 + s * fmid, color="0.4", ls=":", lw=0.8,
                        label="f_m(stage2) + k f_r(middle)" if s == -2 else None)
