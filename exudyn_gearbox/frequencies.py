@@ -203,7 +203,8 @@ def frequency_registry(shaft_speeds: dict, mesh_frequencies: dict, bearings, inp
         (mesh, f_m), = mesh_frequencies.items()
         entries.append(NamedFrequency("f_m", abs(float(f_m)), "mesh", mesh, "f_m", True))
         entries += [NamedFrequency(f"{line}_{label}", float(freqs[line]), "bearing", label, line, True)
-                    for label, freqs in bearings for line in BEARING_LINES]
+                    for label, freqs in bearings for line in BEARING_LINES
+                    if label.isdigit()]  # paper names of numbered bearings (not a planet's, "stage_p1")
     return FrequencyRegistry(tuple(entries))
 
 
@@ -275,9 +276,31 @@ def planetary_frequencies(train) -> FrequencyRegistry:
                   for k, v in values.items()]
     shafts = {s.name: shafts[s.name] for s in train.shafts}
     op = train.operating
-    base = frequency_registry(shafts, meshes, [], op.input_shaft, op.load_shaft)
+    base = frequency_registry(shafts, meshes, planetary_bearing_lines(train), op.input_shaft, op.load_shaft)
     paper = [e for e in base.entries if e.paper]
     return FrequencyRegistry(tuple([e for e in base.entries if not e.paper] + lines + paper))
+
+
+def planetary_bearing_lines(train) -> list[tuple[str, dict]]:
+    """(label, FTF / BPFO / BPFI / BSF [Hz]) of each Hertz bearing of a planetary train: a
+    member's at its member's |speed| (the housing at rest), each planet's at the relative speed
+    of its races, |f_p - f_c| (the lines depend on that alone; FTF is then the cage's speed
+    relative to the planet; docs/planetary.md, "Hertz bearings")."""
+    from exudyn_gearbox.parameters.planetary_kinematics import stage_speeds
+    from exudyn_gearbox.physics.bearing import characteristic_frequencies
+
+    stage = train.planetary[0]
+    f = stage_speeds(train, stage)
+    role = {stage.sun: "sun", stage.ring: "ring", stage.carrier: "carrier"}
+    out = [(b.label, b.params, abs(f[role[b.shaft]])) for b in train.bearings if b.model == "hertz"]
+    if stage.planet_bearing.model == "hertz":
+        out += [(f"{stage.name}_p{n}", stage.planet_bearing.params, abs(f["planet"] - f["carrier"]))
+                for n in range(1, stage.planets + 1)]
+    lines = []
+    for label, params, speed in out:
+        c = characteristic_frequencies(params, speed)
+        lines.append((label, {"ftf": c.ftf, "bpfo": c.bpfo, "bpfi": c.bpfi, "bsf": c.bsf}))
+    return lines
 
 
 def registry_of_metadata(metadata: dict | None) -> FrequencyRegistry:

@@ -31,8 +31,13 @@ def reference_time(system) -> float:
     """First time [s] at which the mesh sits in the middle of its longest contact zone.
 
     Linearising there keeps finite-difference steps away from the mesh-stiffness jumps (a
-    linearisation exactly at a jump, e.g. at t = 0, mesh phase 0, depends on the step).
+    linearisation exactly at a jump, e.g. at t = 0, mesh phase 0, depends on the step). A
+    system with meshes of several phases (a planetary stage) gives its own time
+    (``system.equilibrium_time()``, farthest from every mesh's jumps).
     """
+    own = getattr(system, "equilibrium_time", None)
+    if own is not None:
+        return float(own())
     jumps = np.sort(np.asarray(system.mesh_table.nominal_jump_phases, dtype=float) % 1.0)
     if jumps.size == 0:
         target = 0.5
@@ -194,7 +199,9 @@ def solve_static_equilibrium(system, t: float | None = None) -> tuple[float, np.
     # a drive train free to rotate (a singular K) is held by its last rotational DOF
     # (the last rotational DOF that moves in that free rotation: not a beam shaft's slope)
     held = []
-    if np.linalg.matrix_rank(k_lin) < n:
+    # a planetary stage's free rotation in the carrier frame is held by a stiffness of the order
+    # of m Omega^2 R_c^2 (m Omega^2 / k_p), numerically not singular: it says so (free_rotation)
+    if getattr(system, "free_rotation", False) or np.linalg.matrix_rank(k_lin) < n:
         free_mode = np.abs(np.linalg.svd(k_lin)[2][-1])
         held = [i for i, name in enumerate(names) if system.dofs.is_rotation(name)
                 and free_mode[i] > 1e-6 * free_mode.max()][-1:]

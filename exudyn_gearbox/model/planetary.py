@@ -46,6 +46,8 @@ from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.model.components import Component, Dof, ElementBlock, LinearLink, Node, assemble
 from exudyn_gearbox.model.gearbox import rotor_inertia
 from exudyn_gearbox.model.system import GearboxSystem
+from exudyn_gearbox.model.train_components import TrainSwitches
+from exudyn_gearbox.model.planetary_terms import frame_blocks, member_bearing, planet_bearing, stage_mesh
 from exudyn_gearbox.parameters.planetary import stage_gear
 from exudyn_gearbox.parameters.planetary_kinematics import (
     mesh_phases,
@@ -57,8 +59,9 @@ from exudyn_gearbox.parameters.planetary_kinematics import (
 
 __all__ = ["PlanetarySystem", "build_planetary_system", "planetary_components", "mesh_geometry"]
 
-ROTATING = np.array([[0.0, -1.0], [1.0, 0.0]])
-"""ẑ x (.) in the plane: the matrix of the Coriolis and circulatory terms."""
+TIME_GRID = 1000
+"""Points per mesh period on which :meth:`PlanetarySystem.equilibrium_time` looks [-]: 1e-3
+of a mesh cycle, against contact zones of 0.3-0.7 cycles."""
 TRANSLATION_TOLERANCE = 1e-6
 """A mode whose central members carry less than this share of its energy in translation is
 rotational (or a planet mode), in rotation translational [-]: Lin & Parker's classes hold
@@ -117,35 +120,51 @@ def _equivalent_inertia(j_a: float, r_a: float, j_b: float, r_b: float) -> float
     return j_a * j_b / (j_a * r_b ** 2 + j_b * r_a ** 2)
 
 
-def _frame_blocks(label: str, mass: float, omega: float, damping_to_ground: float) -> list[ElementBlock]:
-    """The carrier-frame terms of a body of ``mass`` [kg] at frame speed ``omega`` [rad/s]:
-    Coriolis (gyroscopic 2 m ROTATING at spin omega), centripetal -m omega^2 I and the
-    circulatory c omega ROTATING of its dampers to ground (c [N s/m])."""
-    if omega == 0.0:
-        return []
-    dofs = (f"x_{label}", f"y_{label}")
-    k = -mass * omega ** 2 * np.eye(2) + damping_to_ground * omega * ROTATING
-    return [ElementBlock(f"frame_{label}", dofs, stiffness=k, gyroscopic=2.0 * mass * ROTATING,
-                         spin_speed=omega, group="frame")]
+def planetary_physics(train, duration: float = 0.0) -> dict:
+    """The derived physics of a train's (first) planetary stage, computed once per system
+    (backends and component functions read it, never recompute it): ``"meshes"``, for
+    ``mesh_model = "pem"``, the ``"sun"`` and ``"ring"`` pair's ``pair`` (GearParams),
+    ``geometry`` (the external pair's, or the internal one's), ``table`` (the external or the
+    internal mesh-stiffness table) and ``k_mean`` [N/m]; ``"hertz_constants"``: k_re
+    [N/m^1.5] by bearing label of each Hertz bearing (a planet bearing's under
+    ``"planet"``); ``"duration_s"``."""
+    from exudyn_gearbox.model.system import SHAFT_MOTION_RANGE, bearing_hertz_constants
+    from exudyn_gearbox.parameters.planetary import stage_pair
+    from exudyn_gearbox.physics.bearing_defects import check_defect
+    from exudyn_gearbox.physics.gear_geometry import GearPairGeometry
+    from exudyn_gearbox.physics.internal_geometry import InternalPairGeometry
+    from exudyn_gearbox.physics.internal_mesh_table import build_internal_mesh_table
+    from exudyn_gearbox.physics.mesh_table_build import build_mesh_stiffness_table
 
-
-def planetary_components(train, carrier_speed_hz: float | None = None) -> list[Component]:
-    """The component list of a train of planetary stages (module docstring) in the frame of
-    its (first) stage's carrier turning at ``carrier_speed_hz`` [Hz] (None: the operating
-    point's carrier speed; 0: standstill)."""
-    if len(train.planetary) != 1:
-        raise ParameterError(f"planetary: a train of {len(train.planetary)} planetary stages is not built yet "
-                             "(one stage)")
     stage = train.planetary[0]
+    meshes = {}
+    if stage.mesh_model == "pem":
+        for kind in ("sun", "ring"):
+            pair = stage_pair(train, stage, kind)
+            build, geometry = ((build_mesh_stiffness_table, GearPairGeometry) if kind == "sun"
+                               else (build_internal_mesh_table, InternalPairGeometry))
+            table = build(pair, SHAFT_MOTION_RANGE, tooth_model=stage.tooth_model, tooth_torsion=stage.tooth_torsion)
+            meshes[kind] = {"pair": pair, "geometry": geometry.from_params(pair), "table": table,
+                            "k_mean": float(table.nominal_summary()["mean_n_per_m"])}
+    hertz = {b.label: b.params for b in train.bearings if b.model == "hertz"}
+    if stage.planet_bearing.model == "hertz":
+        hertz["planet"] = stage.planet_bearing.params
+    for label, b in hertz.items():
+        if b.defect is not None:
+            where = f"planetary.{stage.name}.planet_bearing" if label == "planet" else f"bearings.{label}"
+            check_defect(b, b.defect, f"{where}.defect")
+    k_re = dict(zip(hertz, bearing_hertz_constants(tuple(hertz.values())))) if hertz else {}
+    return {"meshes": meshes, "hertz_constants": k_re, "duration_s": float(duration)}
+
+
+def _member_parts(train, stage, derived: dict, speeds: dict, torques: dict, omega: float):
+    """(parts, links, blocks, inertias by shaft) of the stage's members: their bodies, bearings,
+    torsional supports, drive and load rotors and carrier-frame terms (module docstring)."""
+    from exudyn_gearbox.physics.bearing import cage_angular_speed
+
     op = train.operating
-    geo = stage_geometry(train, stage)
-    speeds = stage_speeds(train, stage)
-    torques = stage_torques(train)
-    f_c = speeds["carrier"] if carrier_speed_hz is None else float(carrier_speed_hz)
-    omega = 2.0 * math.pi * f_c
     parts: list[Component] = []
-    links, blocks, loads = [], [], []
-    inertias = {}
+    links, blocks, inertias = [], [], {}
     for s in train.shafts:
         gears = train.gears_on(s.name)
         mass = (s.mass or 0.0) + sum(g.mass for g in gears)
@@ -155,18 +174,25 @@ def planetary_components(train, carrier_speed_hz: float | None = None) -> list[C
                                  "the shaft's own mass and inertia)")
         inertias[s.name] = inertia
         parts.append(_body(s.name, f"body_{s.name}", mass, inertia))
+        f_member = _speed(speeds, stage, s.name)
         c_ground = 0.0
         for b in train.bearings_on(s.name):
-            if b.model != "spring":
+            if b.model == "spring":
+                for q in ("x", "y"):
+                    links.append(LinearLink(f"k_{q}{b.label}", f"{q}_{s.name}", None, b.stiffness, b.damping))
+                c_ground += b.damping
+            elif b.model == "hertz":
+                parts.append(member_bearing(b.label, f"bearings.{b.label}", b.params, s.name,
+                                            derived["hertz_constants"][b.label],
+                                            cage_angular_speed(b.params, f_member), 2.0 * math.pi * f_member, omega,
+                                            derived["duration_s"]))
+            else:
                 raise ParameterError(f"bearings.{b.label}.model = {b.model!r}: the members of a planetary stage are "
-                                     "built on model = 'spring' bearings only (Hertz bearings: not built yet)")
-            for q in ("x", "y"):
-                links.append(LinearLink(f"k_{q}{b.label}", f"{q}_{s.name}", None, b.stiffness, b.damping))
-            c_ground += b.damping
+                                     "built on model = 'spring' or 'hertz' bearings")
         if s.torsional_support_stiffness is not None:
             links.append(LinearLink(f"k_t_{s.name}", f"theta_{s.name}", None, s.torsional_support_stiffness,
                                     s.torsional_support_damping or 0.0))
-        blocks += _frame_blocks(s.name, mass, omega, c_ground)
+        blocks += frame_blocks(s.name, (f"x_{s.name}", f"y_{s.name}"), mass, omega, c_ground)
         for side, shaft in (("drive", op.input_shaft), ("load", op.load_shaft)):
             if s.name != shaft:
                 continue
@@ -177,49 +203,120 @@ def planetary_components(train, carrier_speed_hz: float | None = None) -> list[C
             parts.append(rotor_inertia(label, rotor["inertia"], torque * sense, f"shaft {s.name}: {side} rotation"))
             links.append(LinearLink(f"k_{label}", f"theta_{label}", f"theta_{s.name}", rotor["torsional_stiffness"],
                                     rotor["torsional_damping"], "shaft"))
+    return parts, links, blocks, inertias
+
+
+def _mesh_values(train, stage, derived: dict, speeds: dict, geo) -> dict:
+    """The header values every time-varying mesh of the stage shares (frequency, centre
+    distance, the sun's teeth and base pitch, the feedback gain)."""
+    z_s = stage_gear(train, stage, "sun").teeth
+    return {"mesh_frequency": z_s * abs(speeds["sun"] - speeds["carrier"]), "center_distance": geo.centre_radius,
+            "feedback_gain": float(train.feedback_gain), "backlash_slope": 2.0 * math.sin(geo.pressure_angle),
+            "teeth_pinion": float(z_s), "teeth_gear": float(stage.planet.teeth),
+            "base_pitch": 2.0 * math.pi * geo.sun_base_radius / z_s}
+
+
+def planetary_components(train, carrier_speed_hz: float | None = None, derived: dict | None = None) -> list[Component]:
+    """The component list of a train of planetary stages (module docstring) in the frame of
+    its (first) stage's carrier turning at ``carrier_speed_hz`` [Hz] (None: the operating
+    point's carrier speed; 0: standstill); ``derived`` its :func:`planetary_physics` (None:
+    computed here)."""
+    from exudyn_gearbox.physics.bearing import cage_angular_speed
+
+    if len(train.planetary) != 1:
+        raise ParameterError(f"planetary: a train of {len(train.planetary)} planetary stages is not built yet "
+                             "(one stage)")
+    stage = train.planetary[0]
+    derived = planetary_physics(train) if derived is None else derived
+    geo = stage_geometry(train, stage)
+    speeds = stage_speeds(train, stage)
+    torques = stage_torques(train)
+    f_c = speeds["carrier"] if carrier_speed_hz is None else float(carrier_speed_hz)
+    omega = 2.0 * math.pi * f_c
+    parts, links, blocks, inertias = _member_parts(train, stage, derived, speeds, torques, omega)
+    loads = []
     p = stage.planet
     bearing = stage.planet_bearing
     sun_gear, ring_gear = stage_gear(train, stage, "sun"), stage_gear(train, stage, "ring")
     gamma_s, gamma_r = mesh_phases(sun_gear.teeth, ring_gear.teeth, stage.angles)
-    c_sun = 2.0 * stage.mesh_damping_ratio * math.sqrt(stage.constant_mesh_stiffness * _equivalent_inertia(
-        inertias[stage.sun], geo.sun_base_radius, p.inertia, geo.planet_base_radius))
-    c_ring = 2.0 * stage.mesh_damping_ratio * math.sqrt(stage.constant_mesh_stiffness * _equivalent_inertia(
-        inertias[stage.ring], geo.ring_base_radius, p.inertia, geo.planet_base_radius))
+    pem = derived["meshes"]
+    k_of = {kind: (pem[kind]["k_mean"] if pem else stage.constant_mesh_stiffness) for kind in ("sun", "ring")}
+    damping = {kind: 2.0 * stage.mesh_damping_ratio * math.sqrt(k_of[kind] * _equivalent_inertia(
+        inertias[getattr(stage, kind)], getattr(geo, f"{kind}_base_radius"), p.inertia, geo.planet_base_radius))
+        for kind in ("sun", "ring")}
+    values = _mesh_values(train, stage, derived, speeds, geo) if pem else {}
     carrier = stage.carrier
     sense = sun_torque_sense(train, stage)
+    s_rel = math.copysign(1.0, speeds["sun"] - speeds["carrier"])  # the sun's sense relative to the carrier
+    f_rel = speeds["planet"] - speeds["carrier"]  # the planets' speed relative to the carrier [Hz]
+    orbiting = p.mass  # the mass on each pin's radius R_c: the planet, and a Hertz bearing's rings
+    if bearing.model == "hertz":
+        orbiting += bearing.params.mass_inner + bearing.params.mass_outer
     for n, psi in enumerate(stage.angles, start=1):
         label = f"{stage.name}_p{n}"
         parts.append(_body(label, f"planet_{label}", p.mass, p.inertia))
-        b = np.array([[1.0, 0.0, -1.0, 0.0, geo.centre_radius * math.sin(psi)],
-                      [0.0, 1.0, 0.0, -1.0, -geo.centre_radius * math.cos(psi)]])
-        btb = b.T @ b
-        blocks.append(ElementBlock(f"bearing_{label}", (f"x_{label}", f"y_{label}", f"x_{carrier}", f"y_{carrier}",
-                                                        f"theta_{carrier}"),
-                                   stiffness=bearing.stiffness * btb,
-                                   damping=bearing.damping * btb if bearing.damping else None, group="shaft"))
-        for kind, member, c in (("sun", stage.sun, c_sun), ("ring", stage.ring, c_ring)):
+        if bearing.model == "spring":
+            b = np.array([[1.0, 0.0, -1.0, 0.0, geo.centre_radius * math.sin(psi)],
+                          [0.0, 1.0, 0.0, -1.0, -geo.centre_radius * math.cos(psi)]])
+            btb = b.T @ b
+            blocks.append(ElementBlock(f"bearing_{label}", (f"x_{label}", f"y_{label}", f"x_{carrier}",
+                                                            f"y_{carrier}", f"theta_{carrier}"),
+                                       stiffness=bearing.stiffness * btb,
+                                       damping=bearing.damping * btb if bearing.damping else None, group="shaft"))
+        else:
+            bp = bearing.params
+            w_o = 2.0 * math.pi * f_rel  # the outer ring (in the planet) relative to the pin
+            parts.append(planet_bearing(f"{stage.name}_p{n}", f"planetary.{stage.name}.planet_bearing", bp, label,
+                                        carrier, geo.centre_radius, psi, derived["hertz_constants"]["planet"],
+                                        w_o - cage_angular_speed(bp, f_rel), w_o, omega, derived["duration_s"]))
+            loads += _centrifugal((f"x_s{label}", f"y_s{label}"), bp.mass_inner, omega, geo.centre_radius, psi)
+            loads += _centrifugal((f"x_p{label}", f"y_p{label}"), bp.mass_outer, omega, geo.centre_radius, psi)
+        for kind, member in (("sun", stage.sun), ("ring", stage.ring)):
             g = mesh_geometry(kind, psi, geo, sense)
-            blocks.append(_mesh_block(f"mesh_{stage.name}_{kind}{n}", member, label, g,
-                                      stage.constant_mesh_stiffness, c))
-        blocks += _frame_blocks(label, p.mass, omega, 0.0)
+            name = f"mesh_{stage.name}_{kind}{n}"
+            if not pem:
+                blocks.append(_mesh_block(name, member, label, g, stage.constant_mesh_stiffness, damping[kind]))
+                continue
+            z = sun_gear.teeth if kind == "sun" else -ring_gear.teeth
+            phase0 = -s_rel * z * (psi - stage.angles[0]) / (2.0 * math.pi)
+            parts.append(stage_mesh(kind, name, member, label, g, psi, pem[kind]["table"], pem[kind]["k_mean"],
+                                    damping[kind], values, phase0, stage.contact_loss))
+        blocks += frame_blocks(label, (f"x_{label}", f"y_{label}"), p.mass, omega, 0.0)
         if omega:  # the pin's centrifugal preload turns with the carrier: its moment's tangent
-            k_p = bearing.stiffness
-            if k_p <= p.mass * omega ** 2:
-                raise ParameterError(f"planetary.{stage.name}.planet_bearing.stiffness = {k_p:g} N/m: at the carrier "
-                                     f"speed {f_c:.4g} Hz it cannot hold a planet against its centrifugal force "
-                                     f"(needs > m Omega^2 = {p.mass * omega ** 2:.4g} N/m)")
-            preload = k_p * p.mass * omega ** 2 * geo.centre_radius / (k_p - p.mass * omega ** 2)
+            preload = _pin_preload(stage, bearing, orbiting, omega, geo.centre_radius, f_c)
             blocks.append(ElementBlock(f"preload_{label}", (f"theta_{carrier}",),
                                        stiffness=np.array([[geo.centre_radius * preload]]), group="frame"))
-            loads += [(f"x_{label}", p.mass * omega ** 2 * geo.centre_radius * math.cos(psi)),
-                      (f"y_{label}", p.mass * omega ** 2 * geo.centre_radius * math.sin(psi))]
+            loads += _centrifugal((f"x_{label}", f"y_{label}"), p.mass, omega, geo.centre_radius, psi)
     info = {"planetary": stage.name, "carrier_speed_hz": f_c, "sun_torque_sense": sense,
-            "mesh_phases": {"sun": gamma_s, "ring": gamma_r},
+            "mesh_phases": {"sun": gamma_s, "ring": gamma_r}, "mesh_model": stage.mesh_model,
             "members": (stage.sun, stage.ring, stage.carrier),
             "planets": tuple(f"{stage.name}_p{n}" for n in range(1, stage.planets + 1))}
     parts.append(Component(name=f"stage_{stage.name}", links=tuple(links), blocks=tuple(blocks),
                            loads=tuple(loads), info=info))
     return parts
+
+
+def _centrifugal(dofs: tuple[str, str], mass: float, omega: float, radius: float, psi: float) -> list:
+    """The constant centrifugal load m omega^2 R (cos psi, sin psi) [N] of a point orbiting at R."""
+    if omega == 0.0:
+        return []
+    f = mass * omega ** 2 * radius
+    return [(dofs[0], f * math.cos(psi)), (dofs[1], f * math.sin(psi))]
+
+
+def _pin_preload(stage, bearing, mass: float, omega: float, radius: float, f_c: float) -> float:
+    """The static force F_0 [N] of a pin holding the orbiting ``mass`` [kg] against its
+    centrifugal force at ``radius`` [m]: k m omega^2 R / (k - m omega^2) on a spring bearing of
+    stiffness k (refused if k <= m omega^2); m omega^2 R on a Hertz bearing (its stretch, of the
+    order of micrometres, changes F_0 by that over R, 1e-5)."""
+    if bearing.model == "hertz":
+        return mass * omega ** 2 * radius
+    k_p = bearing.stiffness
+    if k_p <= mass * omega ** 2:
+        raise ParameterError(f"planetary.{stage.name}.planet_bearing.stiffness = {k_p:g} N/m: at the carrier "
+                             f"speed {f_c:.4g} Hz it cannot hold a planet against its centrifugal force "
+                             f"(needs > m Omega^2 = {mass * omega ** 2:.4g} N/m)")
+    return k_p * mass * omega ** 2 * radius / (k_p - mass * omega ** 2)
 
 
 def _speed(speeds: dict, stage, shaft: str) -> float:
@@ -242,12 +339,13 @@ class _NoMeshTable:
 
 
 @dataclass(frozen=True, eq=False)
-class PlanetarySystem(GearboxSystem):
+class PlanetarySystem(TrainSwitches, GearboxSystem):
     """The :class:`GearboxSystem` of a train of planetary stages (linear: no force term, no
     mesh table). ``carrier_speed_hz`` is the speed of the frame the model is written in."""
 
     carrier_speed_hz: float = 0.0
     speeds: dict | None = None
+    meshes: dict | None = None
 
     @property
     def stage(self):
@@ -317,6 +415,35 @@ class PlanetarySystem(GearboxSystem):
         cycles] relative to planet 1's (Parker & Lin 2004; docs/planetary.md, "Mesh phases")."""
         return dict(self.stage_info["mesh_phases"])
 
+    free_rotation = True
+    """The drive train of a stage turns freely (the held member's torsional support aside); in
+    the carrier frame the pins' preload and the planets' centripetal terms leave that rotation a
+    stiffness of the order of m Omega^2 R_c^2 (m Omega^2 / k_p), which the static solve must not
+    take for a support (:func:`~exudyn_gearbox.model.linearization.solve_static_equilibrium`)."""
+
+    def equilibrium_time(self) -> float:
+        """The time [s] in the first mesh period at which every time-varying mesh of the stage
+        is farthest from a jump of its stiffness (the smallest distance in mesh cycles, over the
+        meshes, largest on a grid of :data:`TIME_GRID` points), where the static equilibrium and
+        the linearisation start (:func:`~exudyn_gearbox.model.linearization.reference_time`): at
+        a jump of one planet's mesh the contact set changes with Delta a, and the residual of the
+        static solve is not smooth. Constant meshes: half a mesh period."""
+        period = 1.0 / self.mesh_frequency
+        if not self.meshes:
+            return 0.5 * period
+        phases = np.arange(TIME_GRID) / TIME_GRID
+        worst = np.full(TIME_GRID, np.inf)
+        for term in self.terms:
+            if not term.kernel.endswith(":mesh_term"):
+                continue
+            kind = "sun" if "_sun" in term.name else "ring"
+            jumps = np.asarray(self.meshes[kind]["table"].nominal_jump_phases, dtype=float) % 1.0
+            offset = term.data[term.layout.offset("phase0")]
+            phase = (phases + offset) % 1.0
+            gap = np.abs(phase[:, None] - jumps[None, :])
+            worst = np.minimum(worst, np.min(np.minimum(gap, 1.0 - gap), axis=1))
+        return float(phases[int(np.argmax(worst))] * period)
+
     @cached_property
     def stage_info(self) -> dict:
         return next(c.info for c in self.components if "planetary" in c.info)
@@ -327,18 +454,27 @@ def build_planetary_system(train, components=None, duration: float = 0.0,
     """Assemble the model of a train of planetary stages (module docstring): ``components`` a
     list or a function ``(train, derived) -> list`` (default: :func:`planetary_components`),
     ``carrier_speed_hz`` the frame's speed (None: the operating point's; 0: standstill)."""
-    del duration  # nothing of this linear model is tabulated over time
     stage = train.planetary[0]
     speeds = stage_speeds(train, stage)
     f_c = speeds["carrier"] if carrier_speed_hz is None else float(carrier_speed_hz)
+    derived = planetary_physics(train, duration)
     if components is None:
-        parts = planetary_components(train, f_c)
+        parts = planetary_components(train, f_c, derived)
     elif callable(components):
-        parts = components(train, {"carrier_speed_hz": f_c, "speeds": speeds})
+        parts = components(train, {"carrier_speed_hz": f_c, "speeds": speeds, **derived})
     else:
         parts = list(components)
-    return PlanetarySystem(params=train, assembly=assemble(parts), geometry=_NoMeshTable(), mesh_table=_NoMeshTable(),
-                           hertz_constants=(), mesh_damping=0.0, carrier_speed_hz=f_c, speeds=speeds)
+    sun = derived["meshes"].get("sun")
+    assembly = assemble(parts)
+    mesh_damping = 0.0
+    if sun is not None:
+        mesh_damping = next(t.data[t.layout.offset("damping")] for t in assembly.terms
+                            if t.name == f"mesh_{stage.name}_sun1")
+    return PlanetarySystem(params=train, assembly=assembly,
+                           geometry=_NoMeshTable() if sun is None else sun["geometry"],
+                           mesh_table=_NoMeshTable() if sun is None else sun["table"],
+                           hertz_constants=tuple(derived["hertz_constants"].values()), mesh_damping=float(mesh_damping),
+                           carrier_speed_hz=f_c, speeds=speeds, meshes=derived["meshes"])
 
 
 def standstill(system):

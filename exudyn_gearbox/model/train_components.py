@@ -80,8 +80,30 @@ kernel and change the paper's numbers in their last bits. 1e-12 rad of direction
 force by 1e-12 of its value, far below every tolerance of the model."""
 
 
+class TrainSwitches:
+    """What the systems of gear trains (parallel and planetary) read from the train's switches:
+    the coupling, and why rk4-aligned cannot run several meshes."""
+
+    @property
+    def coupled(self) -> bool:
+        return self.params.coupling == "full"
+
+    @property
+    def coupling(self) -> str:
+        return self.params.coupling
+
+    @property
+    def aligned_refusal(self) -> str | None:
+        """Why rk4-aligned cannot run this train (None: it can)."""
+        if sum(t.kernel.endswith(":mesh_term") and t.data[t.layout.offset("constant")] == 0.0
+               for t in self.terms) > 1:  # meshes with a tooth-contact set (the constant one has none)
+            return ("solver.method = 'rk4-aligned': a train with several meshes has no single tooth-contact "
+                    "set to freeze (one per system today): use method 'rk4' (or 'radau', 'bdf')")
+        return None
+
+
 @dataclass(frozen=True, eq=False)
-class TrainSystem(GearboxSystem):
+class TrainSystem(TrainSwitches, GearboxSystem):
     """The :class:`GearboxSystem` of a gear train (:func:`build_train_system`).
 
     ``params`` is the :class:`~exudyn_gearbox.parameters.train.GearTrain`; ``geometry``,
@@ -93,14 +115,6 @@ class TrainSystem(GearboxSystem):
 
     meshes: dict | None = None
     shaft_speeds: dict | None = None
-
-    @property
-    def coupled(self) -> bool:
-        return self.params.coupling == "full"
-
-    @property
-    def coupling(self) -> str:
-        return self.params.coupling
 
     @property
     def input_speed(self) -> float:
@@ -161,15 +175,6 @@ class TrainSystem(GearboxSystem):
             u[f"theta_{labels['body'][s.name]}"] = abs(float(ratios[s.name]))
         u[load] = abs(float(ratios[op.load_shaft]))
         return u, drive, load, shaft_torques(train, 1.0)[op.input_shaft]
-
-    @property
-    def aligned_refusal(self) -> str | None:
-        """Why rk4-aligned cannot run this train (None: it can)."""
-        if sum(t.kernel.endswith(":mesh_term") and t.data[t.layout.offset("constant")] == 0.0
-               for t in self.terms) > 1:  # meshes with a tooth-contact set (the constant one has none)
-            return ("solver.method = 'rk4-aligned': a train with several meshes has no single tooth-contact "
-                    "set to freeze (one per system today): use method 'rk4' (or 'radau', 'bdf')")
-        return None
 
 
 def _mesh_view(train, mesh, kin, speeds):

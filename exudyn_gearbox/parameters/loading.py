@@ -46,7 +46,8 @@ from exudyn_gearbox.parameters.output_table import OutputSettings
 from exudyn_gearbox.parameters.run_setup import RunSetup, SolverSettings
 
 SHIPPED_SETS: tuple[str, ...] = ("default", "printed", "flexible")
-SHIPPED_TRAINS: tuple[str, ...] = ("two_stage", "two_stage_beam", "default_train", "flexible_train", "lin_parker_1999")
+SHIPPED_TRAINS: tuple[str, ...] = ("two_stage", "two_stage_beam", "default_train", "flexible_train", "lin_parker_1999",
+                                   "planetary")
 """The shipped gear-train files (``docs/gear_trains.md``): complete, no base set."""
 SECTIONS: dict[str, type] = {
     "gear": GearParams,
@@ -417,7 +418,7 @@ def load_run(spec: str | Path = "default") -> RunSetup:
 
     if Path(spec_str).suffix not in (".toml", *RESULT_SUFFIXES) and not os.path.lexists(spec_str):
         raise ParameterError(
-            f"--params {spec_str!r}: neither a shipped set ({', '.join(SHIPPED_SETS)}), a .toml file "
+            f"--params {spec_str!r}: neither a shipped set ({', '.join(SHIPPED_SETS + SHIPPED_TRAINS)}), a .toml file "
             f"nor a result file ({', '.join(RESULT_SUFFIXES)})"
         )
     stem = Path(spec_str).stem

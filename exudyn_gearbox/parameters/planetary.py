@@ -19,6 +19,7 @@ import math
 from dataclasses import dataclass, field
 
 from exudyn_gearbox.errors import ParameterError
+from exudyn_gearbox.parameters.bearings import BearingParams
 from exudyn_gearbox.parameters.checks import (
     ANGLE,
     PRESSURE_ANGLE_MAX_DEG,
@@ -30,10 +31,19 @@ from exudyn_gearbox.parameters.checks import (
     label_prefix,
 )
 
-PLANETARY_MESH_KEYS = ("mesh_model", "constant_mesh_stiffness", "mesh_damping_ratio", "mesh_geometry")
+PLANETARY_MESH_KEYS = ("mesh_model", "constant_mesh_stiffness", "mesh_damping_ratio", "mesh_geometry",
+                       "tooth_model", "tooth_torsion", "contact_loss")
 """The ``[defaults.mesh]`` keys a planetary stage's meshes take (the others: not built yet)."""
-PLANETARY_MESH_MODELS = ("constant",)
-"""The mesh models built for planetary meshes (``"pem"`` of internal gears: not built yet)."""
+PLANETARY_MESH_MODELS = ("constant", "pem")
+"""The mesh models built for planetary meshes: constant stiffness (linear blocks), or the
+potential-energy method (the sun-planet mesh external, the ring-planet mesh internal,
+docs/planetary.md, "Time-varying meshes")."""
+TOOTH_MODELS = ("root", "base")
+"""The planets' and the sun's tooth cantilever of ``mesh_model = "pem"`` (as a train mesh's)."""
+PLANET_BEARING_MODELS = ("spring", "hertz")
+RESONATOR_KEYS = ("mass_resonator", "stiffness_resonator", "damping_resonator", "resonator_direction")
+"""The keys of a ``[[bearings]]`` table a Hertz planet bearing does not take: it has no
+resonator (its outer ring sits in the planet's bore, not in the housing)."""
 ANGLE_TOLERANCE_DEG = 1e-9
 """Planet angles [deg] that differ from an assembling position by less than this are taken as
 that position (the rounding of angles written in decimal degrees, 360/7 = 51.428571...)."""
@@ -86,25 +96,43 @@ class PlanetBearing:
     ----------
     model : str
         ``"spring"``: one isotropic linear spring and damper from the planet's centre to its
-        pin (no rings, no resonator): the only planet-bearing model built yet.
-    stiffness : float
-        k_p [N/m], > 0.
-    damping : float
-        c_p [N s/m], >= 0.
+        pin (no rings, no resonator). ``"hertz"``: a ball bearing with the paper's ball contact
+        (``params``): its inner ring on the pin, its outer ring in the planet's bore, each a
+        lumped ring on isotropic springs (``stiffness_inner_*`` to the pin,
+        ``stiffness_outer_*`` to the planet), no resonator (docs/planetary.md, "Hertz bearings").
+    stiffness : float or None
+        k_p [N/m], > 0 (``"spring"`` only).
+    damping : float or None
+        c_p [N s/m], >= 0 (``"spring"`` only).
+    params : BearingParams or None
+        The ball bearing (``"hertz"`` only): a ``[[bearings]]`` table's keys over
+        ``[defaults.bearing]``, without the resonator's (:data:`RESONATOR_KEYS`).
     """
 
     model: str
-    stiffness: float
-    damping: float
+    stiffness: float | None = None
+    damping: float | None = None
+    params: BearingParams | None = None
     _label: str = field(default="planet_bearing", repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        if self.model != "spring":
-            raise ParameterError(f"{label_prefix(self)}model = {self.model!r}: must be 'spring' (one isotropic "
-                                 "linear spring and damper from the planet to its pin; Hertz planet bearings: "
-                                 "not built yet)")
-        check_positive(self, "stiffness")
-        check_non_negative(self, "damping")
+        where = label_prefix(self)
+        if self.model not in PLANET_BEARING_MODELS:
+            raise ParameterError(f"{where}model = {self.model!r}: must be 'spring' (one isotropic linear spring "
+                                 "and damper from the planet to its pin) or 'hertz' (a ball bearing)")
+        if self.model == "spring":
+            for key in ("stiffness", "damping"):
+                if getattr(self, key) is None:
+                    raise ParameterError(f"{where}{key}: required with model = 'spring' ([N/m], [N s/m])")
+            check_positive(self, "stiffness")
+            check_non_negative(self, "damping")
+            if self.params is not None:
+                raise ParameterError(f"{where}model = 'spring' takes stiffness and damping only")
+        elif not isinstance(self.params, BearingParams):
+            raise ParameterError(f"{where}model = 'hertz' needs the ball bearing's keys ([defaults.bearing])")
+        elif self.stiffness is not None or self.damping is not None:
+            raise ParameterError(f"{where}stiffness, damping: the keys of model = 'spring'; a 'hertz' planet "
+                                 "bearing takes a bearing table's keys (stiffness_inner_x, ...)")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -145,6 +173,9 @@ class TrainPlanetary:
     constant_mesh_stiffness: float | None = None
     mesh_damping_ratio: float = 0.0
     mesh_geometry: str = "consistent"
+    tooth_model: str = "root"
+    tooth_torsion: bool = True
+    contact_loss: bool = False
     _label: str = field(default="planetary", repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -162,12 +193,24 @@ class TrainPlanetary:
                 raise ParameterError(f"{where}angles_deg = {list(angles)}: must rise (planets in order round the "
                                      "carrier)")
         if self.mesh_model not in PLANETARY_MESH_MODELS:
-            raise ParameterError(f"{where}mesh_model = {self.mesh_model!r}: planetary meshes are built with "
-                                 "'constant' stiffness only ('pem' and 'potential' of internal gears: not built yet)")
-        if self.constant_mesh_stiffness is None:
+            raise ParameterError(f"{where}mesh_model = {self.mesh_model!r}: must be one of "
+                                 f"{', '.join(repr(m) for m in PLANETARY_MESH_MODELS)}")
+        if self.tooth_model not in TOOTH_MODELS:
+            raise ParameterError(f"{where}tooth_model = {self.tooth_model!r}: must be one of "
+                                 f"{', '.join(repr(m) for m in TOOTH_MODELS)}")
+        for key in ("tooth_torsion", "contact_loss"):
+            if not isinstance(getattr(self, key), bool):
+                raise ParameterError(f"{where}{key} = {getattr(self, key)!r}: must be true or false")
+        if self.mesh_model == "pem":
+            pass  # constant_mesh_stiffness is the 'constant' model's (a train mesh's convention: kept, not read)
+        elif self.contact_loss:
+            raise ParameterError(f"{where}contact_loss = true: the constant-stiffness meshes of a stage are "
+                                 "linear (no tooth separation): use mesh_model = 'pem'")
+        elif self.constant_mesh_stiffness is None:
             raise ParameterError(f"{where}mesh_model = 'constant' needs {where}constant_mesh_stiffness [N/m] "
                                  "(or [defaults.mesh] constant_mesh_stiffness)")
-        check_positive(self, "constant_mesh_stiffness")
+        else:
+            check_positive(self, "constant_mesh_stiffness")
         check_finite(self, "mesh_damping_ratio")
         check_non_negative(self, "mesh_damping_ratio")
         if self.mesh_geometry != "consistent":
@@ -248,3 +291,31 @@ def stage_gear(train, stage: TrainPlanetary, member: str):
         raise ParameterError(f"planetary.{stage.name}.{member} = {shaft!r}: the {member} shaft carries one gear, "
                              f"the {member} ({len(on)} on it)")
     return on[0]
+
+
+def stage_pair(train, stage: TrainPlanetary, kind: str):
+    """Today's :class:`~exudyn_gearbox.parameters.core.GearParams` of a ``"sun"`` (sun as the
+    pinion, the planet as the gear: the external pair) or ``"ring"`` (the planet as the pinion,
+    the ring as the gear: the internal pair of
+    :func:`~exudyn_gearbox.physics.internal_mesh_table.build_internal_mesh_table`) mesh of
+    ``stage``: what the mesh-stiffness tables and the pair geometry take. No transmission error,
+    mesh phase 0 (each planet's phase is its term's, docs/planetary.md, "Time-varying meshes").
+    The gears of a stage with ``mesh_model = "pem"`` share face width, material and rack
+    profile (refused otherwise, one line), as the gears of a train's mesh."""
+    from exudyn_gearbox.parameters.core import GearParams
+    from exudyn_gearbox.parameters.train_checks import PAIR_KEYS
+
+    member = stage_gear(train, stage, kind)
+    planet = stage.planet
+    for key in PAIR_KEYS:
+        if getattr(member, key) != getattr(planet, key):
+            raise ParameterError(f"planetary.{stage.name}: the {kind} ({member.name!r}) and the planets differ in "
+                                 f"{key} ({getattr(member, key)!r} and {getattr(planet, key)!r}); the gears of a "
+                                 "stage with mesh_model = 'pem' share module, pressure angle, face width, material "
+                                 "and rack profile")
+    values = {key: getattr(planet, key) for key in PAIR_KEYS}
+    pinion, gear = (member, planet) if kind == "sun" else (planet, member)
+    for key in ("teeth", "bore_radius", "mass", "inertia"):
+        values[f"{key}_pinion"], values[f"{key}_gear"] = getattr(pinion, key), getattr(gear, key)
+    return GearParams(**values, te_mean=0.0, te_amplitude=0.0, te_phase=0.0, mesh_phase=0.0,
+                      mesh_damping_ratio=stage.mesh_damping_ratio, _label=f"planetary.{stage.name}.{kind}_mesh")

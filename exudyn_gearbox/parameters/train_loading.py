@@ -19,12 +19,13 @@ mean 'mass'?)``).
 from __future__ import annotations
 
 import copy
+import dataclasses
 import typing
 
 from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.parameters.bearings import BearingParams
 from exudyn_gearbox.parameters.loading import build_section, shipped_document, valid_keys
-from exudyn_gearbox.parameters.planetary import PLANETARY_MESH_KEYS, TrainPlanetary
+from exudyn_gearbox.parameters.planetary import PLANETARY_MESH_KEYS, RESONATOR_KEYS, PlanetBearing, TrainPlanetary
 from exudyn_gearbox.parameters.train import (
     ROTOR_KEYS,
     GearTrain,
@@ -48,6 +49,9 @@ DEFAULT_TABLES = {"gear": "gears", "mesh": "meshes", "bearing": "bearings", "sha
 """``[defaults.<kind>]`` -> the array of parts it fills."""
 SPRING_BEARING_KEYS = ("shaft", "position", "model", "stiffness", "damping", "source")
 """The keys of a ``model = "spring"`` bearing (one isotropic spring and damper to ground)."""
+UNUSED_RESONATOR = {"mass_resonator": 1.0, "stiffness_resonator": 1.0, "damping_resonator": 0.0}
+"""The resonator values a planet bearing's :class:`BearingParams` holds and no model reads (it
+has no resonator; :func:`_planet_hertz_bearing`, left out of the document it writes)."""
 PLANETARY_DEFAULTS = "planetary_defaults"
 """The shipped file (``sets/planetary_defaults.toml``) whose ``[defaults.*]`` and ``[solver]``
 keys a train file with ``[[planetary]]`` stages may leave out (docs/planetary.md)."""
@@ -274,4 +278,33 @@ def _planetary(entry: dict, defaults: dict, where: str) -> tuple[TrainPlanetary,
     if isinstance(planet, dict):
         gear_defaults = {k: v for k, v in defaults["gears"].items() if k not in PLANET_GEAR_OWN}
         merged["planet"] = _with_defaults(gear_defaults, planet)
-    return build_section(TrainPlanetary, merged, where, where)
+    bearing = merged.get("planet_bearing")
+    hertz = None
+    if isinstance(bearing, dict) and bearing.get("model") == "hertz":
+        hertz, hertz_sources = _planet_hertz_bearing(bearing, defaults["bearings"], f"{where}.planet_bearing")
+        merged["planet_bearing"] = {"model": "spring", "stiffness": 1.0, "damping": 0.0}  # replaced below
+    part, src = build_section(TrainPlanetary, merged, where, where)
+    if hertz is not None:
+        part = dataclasses.replace(part, planet_bearing=hertz)
+        src.update(hertz_sources)
+    return part, src
+
+
+def _planet_hertz_bearing(entry: dict, defaults: dict, where: str) -> tuple[PlanetBearing, dict]:
+    """A ``model = "hertz"`` planet bearing: a ``[[bearings]]`` table's Hertz keys over those of
+    ``[defaults.bearing]``, without the resonator's (:data:`RESONATOR_KEYS`: a planet bearing has
+    none; refused when the entry gives one, filled from a placeholder when no default does)."""
+    spring = [k for k in ("stiffness", "damping") if k in entry]
+    if spring:
+        raise ParameterError(f"{where}.{spring[0]}: a key of model = 'spring'; a 'hertz' planet bearing takes a "
+                             "bearing table's keys (stiffness_inner_x, ..., over [defaults.bearing])")
+    given = [k for k in entry if k in RESONATOR_KEYS or k in BEARING_KEYS]
+    if given:
+        raise ParameterError(f"{where}.{given[0]}: a planet bearing has no resonator and sits on its planet's pin "
+                             "(its keys: the ball bearing's, without mass_resonator, stiffness_resonator, "
+                             "damping_resonator, resonator_direction, shaft, position)")
+    base = {k: v for k, v in defaults.items() if k not in SPRING_BEARING_KEYS and k not in RESONATOR_KEYS}
+    raw = _with_defaults(base, {k: v for k, v in entry.items() if k != "model"})
+    raw.update({k: v for k, v in UNUSED_RESONATOR.items()})
+    params, src = build_section(BearingParams, raw, where, where, {})
+    return PlanetBearing(model="hertz", params=params, _label=where), src

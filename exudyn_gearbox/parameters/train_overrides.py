@@ -51,10 +51,22 @@ def train_document(train: GearTrain) -> dict:
         "shafts": [{k: v for k, v in table_of(s).items() if not (k == "segments" and not v)} for s in train.shafts],
         **({"meshes": [table_of(m) for m in train.meshes]} if train.meshes else {}),
         "bearings": [_bearing_table(b) for b in train.bearings],
-        **({"planetary": [table_of(p) for p in train.planetary]} if train.planetary else {}),
+        **({"planetary": [_planetary_table(p) for p in train.planetary]} if train.planetary else {}),
         "solver": {**copy.deepcopy(train.solver), "coupling": train.coupling, "feedback_gain": train.feedback_gain},
         "outputs": copy.deepcopy(train.outputs),
     }
+
+
+def _planetary_table(stage) -> dict:
+    """A stage's table; a Hertz planet bearing's keys flat beside its ``model``, without the
+    resonator it does not have (as the file gives them)."""
+    from exudyn_gearbox.parameters.train_loading import UNUSED_RESONATOR
+
+    table = table_of(stage)
+    if stage.planet_bearing.model == "hertz":
+        params = {k: v for k, v in table_of(stage.planet_bearing.params).items() if k not in UNUSED_RESONATOR}
+        table["planet_bearing"] = {"model": "hertz", **params}
+    return table
 
 
 def _bearing_table(b: TrainBearing) -> dict:

@@ -29,7 +29,10 @@ def is_train(params: object) -> bool:
 def first_mesh_phase(params) -> float:
     """The mesh phase at t = 0 [-] of a physics' mesh: today's ``gear.mesh_phase``, of a gear
     train its first mesh's (the mesh whose table and frequency the system's single-mesh code
-    paths read: :class:`~exudyn_gearbox.model.train_components.TrainSystem`)."""
+    paths read: :class:`~exudyn_gearbox.model.train_components.TrainSystem`); of a train of
+    planetary stages 0, the phase of planet 1's sun-planet mesh (docs/planetary.md)."""
+    if is_train(params) and not params.meshes:
+        return 0.0
     return params.meshes[0].mesh_phase if is_train(params) else params.gear.mesh_phase
 
 

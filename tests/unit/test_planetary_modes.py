@@ -88,13 +88,14 @@ def test_carrier_frame_terms_of_one_body():
     """One body on an isotropic spring k, seen from a frame turning at Omega: the frequencies
     are |omega_0 -+ Omega| (a fixed circular whirl seen from the turning frame), omega_0 =
     sqrt(k / m). Checks the signs and sizes of the Coriolis and centripetal blocks."""
-    from exudyn_gearbox.model.planetary import PlanetarySystem, _body, _frame_blocks
+    from exudyn_gearbox.model.planetary import PlanetarySystem, _body
+    from exudyn_gearbox.model.planetary_terms import frame_blocks
 
     m, k, omega = 2.0, 8e6, 2 * math.pi * 50.0
     parts = [_body("b", "b", m, 1.0),
              Component("spring", links=(LinearLink("kx", "x_b", None, k, 0.0), LinearLink("ky", "y_b", None, k, 0.0),
                                         LinearLink("kt", "theta_b", None, 1.0, 0.0)),
-                       blocks=tuple(_frame_blocks("b", m, omega, 0.0)))]
+                       blocks=tuple(frame_blocks("b", ("x_b", "y_b"), m, omega, 0.0)))]
     s = PlanetarySystem(params=None, assembly=assemble(parts), geometry=None, mesh_table=None, hertz_constants=(),
                         mesh_damping=0.0)
     lam = np.linalg.eigvals(state_matrix(s.mass_matrix, s.stiffness_matrix, s.damping_matrix))

@@ -98,9 +98,12 @@ REFUSALS = [
     ({"gears.ring.internal": False}, "gears.ring: the ring of planetary.stage needs internal = true"),
     ({"planetary.stage.planets": 6}, "planets 1 and 2 overlap: their centres are 69 mm apart"),
     ({"shafts.ring.torsional_support_stiffness": 0.0}, "shafts.ring: the member of planetary.stage that is neither"),
-    ({"planetary.stage.mesh_model": "pem"}, "planetary.stage.mesh_model = 'pem': planetary meshes are built with "
-                                           "'constant' stiffness only"),
-    ({"planetary.stage.planet_bearing.model": "hertz"}, "planetary.stage.planet_bearing.model = 'hertz'"),
+    ({"planetary.stage.mesh_model": "potential"}, "planetary.stage.mesh_model = 'potential': must be one of "
+                                                 "'constant', 'pem'"),
+    ({"planetary.stage.planet_bearing.model": "hertz"}, "planetary.stage.planet_bearing.stiffness: a key of model = "
+                                                       "'spring'"),
+    ({"planetary.stage.planet_bearing.model": "ball"}, "planetary.stage.planet_bearing.model = 'ball': must be "
+                                                      "'spring'"),
     ({"planetary.stage.planet.module": 2.5e-3}, "planetary.stage: sun, ring and planets differ in module"),
     ({"bearings.1.stiffness": -1.0}, "bearings.1.stiffness = -1.0: must be a finite number > 0"),
 ]
