@@ -171,7 +171,11 @@ class FrequencyRegistry:
     @property
     def paper_style(self) -> bool:
         """True unless the gearbox has named meshes and no paper ``f_m`` (a train of several
-        meshes): the paper's set, a one-stage train and an earlier version's file read as today."""
+        meshes): the paper's set, a one-stage train and an earlier version's file read as today.
+        False for planetary stages: their lines have part names only (``f_pp(<s>)``), so the
+        stage's names are shown whole (``f_m(<s>) + 2 f_pp(<s>)``, docs/planetary.md)."""
+        if self.select("planetary"):
+            return False
         return not self.select("mesh", paper=False) or bool(self.select("mesh", paper=True))
 
     def display(self) -> list[NamedFrequency]:

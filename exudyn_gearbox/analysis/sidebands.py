@@ -254,8 +254,17 @@ VARIABLE_STEP_SOLVERS = ("radau", "bdf")
 
 def named_candidates(entries, two_bsf: bool = False) -> dict:
     """Named frequencies [Hz] a line or a sideband spacing may match, from registry entries
-    (:class:`~exudyn_gearbox.frequencies.NamedFrequency`): the shafts' by their names, the
-    bearings' merged where equal.
+    (:class:`~exudyn_gearbox.frequencies.NamedFrequency`): the shafts' and the planetary stages'
+    by their names, the bearings' merged where equal.
+
+    A planetary stage's lines (``f_p``, ``f_pp``, ``f_sun``, ``f_planet``, ``f_ring`` of
+    ``<s>``) follow its shafts' speeds in registry order, so that the planet pass ``f_pp(<s>)``
+    names a spacing or a line before the ring-fault rate ``f_ring(<s>)`` of the same value
+    (N |f_c - f_r| both; the ring's name is then an alternative), and ``f_m(<s>) + f_pp(<s>)``
+    wins over the same line as ``f_m(<s>) + 3 f_r(<carrier>)`` (the simpler name, N = 3).
+    Sidebands at f_m +- n f_pp are the planets passing a fixed sensor (McFadden & Smith 1985,
+    Proc. IMechE 199(C1):65-70), those at multiples of the carrier speed f_r(<carrier>)
+    (Inalpolat & Kahraman 2009, J. Sound Vib. 323:677-696) unequal planets or phasing.
 
     Bearings with identical frequencies (1 and 2, 3 and 4 in the shipped sets) are merged into
     one name: ``"BPFO 1,2"`` of paper names, ``"BPFO(1,2)"`` of part-named entries. With
@@ -263,6 +272,7 @@ def named_candidates(entries, two_bsf: bool = False) -> dict:
     races once per ball revolution, so its repetition rate is 2 BSF.
     """
     out = {e.name: float(e.hz) for e in entries if e.kind == "shaft"}
+    out.update({e.name: float(e.hz) for e in entries if e.kind == "planetary"})
     merged: dict[tuple[str, float], list[str]] = {}
     paper = True
     by_label: dict[str, dict] = {}
@@ -305,7 +315,8 @@ def characteristic_frequencies(metadata: dict) -> dict:
     (the paper's set, a one-stage train), otherwise part-named (a train of several meshes).
     Returns ``{"carriers": {...}, "candidates": {...}, "step_grid_beat_hz": ...}``:
     ``carriers`` the mesh frequencies (``"f_m"``, or ``"f_m(stage1)"``, ``"f_m(stage2)"`` ...),
-    ``candidates`` the shaft speeds (f_r1, f_r2, or ``f_r(<shaft>)``), every bearing's FTF,
+    ``candidates`` the shaft speeds (f_r1, f_r2, or ``f_r(<shaft>)``), a planetary stage's
+    lines (``f_pp(<s>)`` ...; its gearbox part-named: carrier ``f_m(<s>)``), every bearing's FTF,
     BPFO, BPFI, BSF and 2 BSF (:func:`named_candidates`) and, for a fixed-step solver, the
     step-grid beat of each mesh (:func:`step_grid_beat` of its f_m and ``dt_s``: ``"step-grid
     beat"``, or ``"step-grid beat(<mesh>)"`` for several meshes; ``step_grid_beat_hz`` is the
