@@ -1,6 +1,7 @@
 """Sweeps and labelled datasets: a spec of axes over dotted parameter paths, run on Dask.
 
 * :mod:`~exudyn_gearbox.sweep.spec`: the TOML sweep specification and its cases, validated;
+* :mod:`~exudyn_gearbox.sweep.axes`: the spec's ``[axes]``: values, case count, combinations;
 * :mod:`~exudyn_gearbox.sweep.features`: the feature registry and the ``line:`` grammar;
 * :mod:`~exudyn_gearbox.sweep.engine`: the run on dask.distributed (local or a cluster);
 * :mod:`~exudyn_gearbox.sweep.dataset`: the output folder (Zarr, CSV, manifest) and

@@ -17,15 +17,9 @@ A spec file (``docs/sweeps.md`` has the full grammar)::
     transient = 0.1                  # [s] dropped before the features
     features = ["rms", "kurtosis", "line:f_m"]
 
-Axis values: a list; ``{start, stop, num}`` (numpy.linspace, stop included); ``{start, stop,
-step}`` (start + k step up to stop, stop included when (stop - start) / step is an integer to
-within 1e-9); a random axis ``{distribution = "uniform", low, high, n}`` or ``{distribution =
-"normal", mean, std, n}``, drawn with ``numpy.random.default_rng(seed)`` axis after axis in
-file order. The deterministic axes are combined as a ``product`` (the last axis varies
-fastest) or zipped (``zip``: equal lengths). Random axes are zipped with each other (one
-joint sample of n values, equal n); with ``product`` every deterministic case is run with
-each of the n samples (the same n samples for every case), with ``zip`` the samples are zipped
-with the other axes (n equal to their length).
+Axis values (a list, a ``{start, stop, num}`` or ``{start, stop, step}`` range, a random
+``{distribution, ..., n}`` table) and how they are combined (``product`` or ``zip``, random axes
+zipped with each other): :mod:`exudyn_gearbox.sweep.axes`.
 
 ``solver.t_end``, ``solver.dt`` and the sample rate are not axes: every case shares one time
 axis. The case count is computed from the axes' lengths before any value is drawn or
@@ -42,7 +36,6 @@ profile shift that avoids an undercut of fewer teeth.)
 from __future__ import annotations
 
 import hashlib
-import itertools
 import json
 import math
 import re
@@ -50,20 +43,13 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
 from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.results import json_default
+from exudyn_gearbox.sweep.axes import FIXED_PATHS, axis_combinations, finite_number, joint_keys, parse_axes
+from exudyn_gearbox.sweep.axes import JOINT_TABLES as JOINT_TABLES  # re-exported: importable from here as before
 
-#: Paths that cannot be axes: every case of a sweep shares one time axis.
-FIXED_PATHS = ("solver.t_end", "solver.dt")
-#: Tables whose keys are valid only together (a profile's times and values, of equal length):
-#: a [set] key of one of them that an axis shares is applied with each case's values, not to
-#: the base alone (docs/sweeps.md, "A profile as an axis").
-JOINT_TABLES = ("operating.speed_profile", "operating.load_profile")
 _TOP_KEYS = ("name", "base", "combine", "seed", "backend", "set", "axes", "outputs")
 _OUTPUT_KEYS = ("channels", "sample_rate", "transient", "features")
-_RANGE_TOL = 1e-9
 #: Most cases a sweep may have; more are refused before anything is materialised. Validation
 #: takes 1.5 ms per case on the project's 2-core machine when quiet, up to 5 ms when shared
 #: (2026-12-23): 100,000 cases validate in 2.5-8 min, with a progress line; the client's work
@@ -189,185 +175,6 @@ def parameter_hash(setup) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def _number(value, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ParameterError(f"{where} = {value!r}: must be a finite number")
-    return float(value)
-
-
-def _count(value, where: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        raise ParameterError(f"{where} = {value!r}: must be an integer >= 1")
-    return value
-
-
-def _range_grid(path: str, table: dict) -> tuple[float, float, int, float | None, bool]:
-    """A ``{start, stop, num}`` or ``{start, stop, step}`` axis, checked but not materialised:
-    ``(start, stop, number of values, step or None, whether the last value is stop)``."""
-    where = f"axes.{path!r}"
-    keys = set(table)
-    if keys not in ({"start", "stop", "num"}, {"start", "stop", "step"}):
-        raise ParameterError(f"{where}: a range is {{start, stop, num}} or {{start, stop, step}}, a random axis "
-                             f"{{distribution, ..., n}}; got keys {', '.join(sorted(keys)) or 'none'}")
-    start, stop = _number(table["start"], f"{where}.start"), _number(table["stop"], f"{where}.stop")
-    if "num" in keys:
-        return start, stop, _count(table["num"], f"{where}.num"), None, True
-    step = _number(table["step"], f"{where}.step")
-    if step == 0 or (stop - start) * step < 0:
-        raise ParameterError(f"{where}.step = {step!r}: must be non-zero and lead from start "
-                             f"{start!r} to stop {stop!r}")
-    ratio = (stop - start) / step
-    if not math.isfinite(ratio):
-        raise ParameterError(f"{where}: (stop - start) / step = {ratio!r} values; give a larger step")
-    n = round(ratio)
-    exact = abs(ratio - n) <= _RANGE_TOL * max(1.0, abs(ratio))
-    return start, stop, (n if exact else math.floor(ratio)) + 1, step, exact
-
-
-def _range_values(path: str, table: dict) -> tuple:
-    """Values of a ``{start, stop, num}`` (numpy.linspace) or ``{start, stop, step}`` axis."""
-    start, stop, num, step, exact = _range_grid(path, table)
-    if step is None:
-        return tuple(float(v) for v in np.linspace(start, stop, num))
-    values = [start + k * step for k in range(num)]
-    if exact:
-        values[-1] = stop
-    return tuple(values)
-
-
-def _axis_length(path: str, value) -> int:
-    """Number of values of an axis, from its table (nothing drawn or materialised)."""
-    where = f"axes.{path!r}"
-    if isinstance(value, list):
-        if not value:
-            raise ParameterError(f"{where}: give at least one value")
-        return len(value)
-    if isinstance(value, dict) and "distribution" in value:
-        return _count(value.get("n"), f"{where}.n")
-    if isinstance(value, dict):
-        return _range_grid(path, value)[2]
-    raise ParameterError(f"{where} = {value!r}: must be a list, a range table or a random table")
-
-
-def _case_count(lengths: dict, random_paths: tuple, combine: str) -> int:
-    """Number of cases of axes with these lengths (dotted path -> number of values) [exact int].
-
-    Refuses random axes of unequal ``n`` and, with ``zip``, axes of unequal length."""
-    rnd = {p: n for p, n in lengths.items() if p in random_paths}
-    if len(set(rnd.values())) > 1:
-        raise ParameterError("random axes are drawn jointly and need the same n; got "
-                             + ", ".join(f"{p}: {n}" for p, n in rnd.items()))
-    if combine == "zip":
-        if len(set(lengths.values())) > 1:
-            raise ParameterError("combine = 'zip' needs axes of equal length; got "
-                                 + ", ".join(f"{p}: {n}" for p, n in lengths.items()))
-        return next(iter(lengths.values()))
-    samples = next(iter(rnd.values())) if rnd else 1
-    return math.prod(n for p, n in lengths.items() if p not in random_paths) * samples
-
-
-def _check_case_count(lengths: dict, random_paths: tuple, combine: str) -> int:
-    """The case count (:func:`_case_count`), refused above :data:`MAX_CASES` with the count."""
-    count = _case_count(lengths, random_paths, combine)
-    if count > MAX_CASES:
-        shape = f"{combine} of " + " x ".join(f"{p}: {_big(n)}" for p, n in lengths.items())
-        raise ParameterError(f"[axes] give {_big(count)} cases ({shape}); a sweep runs at most {MAX_CASES:,} "
-                             f"cases: use fewer values, or split it into several sweeps (one per value "
-                             f"of {next(iter(lengths))!r}, say)")
-    return count
-
-
-def _big(n: int) -> str:
-    """``1,234,567``; from 1e15 on ``1.23e300`` (a product of axes can have hundreds of digits)."""
-    digits = str(n)
-    return f"{n:,}" if n < 10**15 else f"{digits[0]}.{digits[1:3]}e{len(digits) - 1}"
-
-
-def _random_values(path: str, table: dict, rng) -> tuple:
-    where = f"axes.{path!r}"
-    dist = table.get("distribution")
-    n = _count(table.get("n"), f"{where}.n")
-    if dist == "uniform":
-        if set(table) != {"distribution", "low", "high", "n"}:
-            raise ParameterError(f"{where}: a uniform axis has the keys distribution, low, high, n")
-        low, high = _number(table["low"], f"{where}.low"), _number(table["high"], f"{where}.high")
-        if not high > low:
-            raise ParameterError(f"{where}.high = {high!r}: must be > low = {low!r}")
-        return tuple(float(v) for v in rng.uniform(low, high, n))
-    if dist == "normal":
-        if set(table) != {"distribution", "mean", "std", "n"}:
-            raise ParameterError(f"{where}: a normal axis has the keys distribution, mean, std, n")
-        mean, std = _number(table["mean"], f"{where}.mean"), _number(table["std"], f"{where}.std")
-        if not std > 0:
-            raise ParameterError(f"{where}.std = {std!r}: must be > 0")
-        return tuple(float(v) for v in rng.normal(mean, std, n))
-    raise ParameterError(f"{where}.distribution = {dist!r}: must be 'uniform' or 'normal'")
-
-
-def _check_axis_path(path: str, where: str) -> None:
-    if not isinstance(path, str) or not path:
-        raise ParameterError(f"{where}: a path must be a non-empty string like 'operating.input_speed'")
-    if path in FIXED_PATHS or path.startswith("outputs."):
-        raise ParameterError(f"{where} {path!r} cannot be an axis: every case shares one time axis "
-                             f"(solver.t_end, solver.dt and the sample rate are fixed; set them in [set] "
-                             f"and [outputs])")
-
-
-def _axes(raw: dict, seed, combine: str) -> tuple[dict, tuple]:
-    """Dotted path -> tuple of values, and the random paths, in file order.
-
-    The case count is computed from the axes' lengths and checked against :data:`MAX_CASES`
-    before any value is drawn or materialised (``num = 10000000000`` is refused at once)."""
-    if not isinstance(raw, dict) or not raw:
-        raise ParameterError("[axes] must be a table with at least one dotted path = values")
-    lengths, random_paths = {}, []
-    for path, value in raw.items():
-        _check_axis_path(path, "axes")
-        lengths[path] = _axis_length(path, value)
-        if isinstance(value, dict) and "distribution" in value:
-            if seed is None:
-                raise ParameterError(f"axes.{path!r} is random: give a top-level seed = <integer>")
-            random_paths.append(path)
-    _check_case_count(lengths, tuple(random_paths), combine)
-    rng = np.random.default_rng(seed)
-    axes = {}
-    for path, value in raw.items():
-        if isinstance(value, list):
-            axes[path] = tuple(value)
-        elif path in random_paths:
-            axes[path] = _random_values(path, value, rng)
-        else:
-            axes[path] = _range_values(path, value)
-    return axes, tuple(random_paths)
-
-
-def _combinations(axes: dict, random_paths: tuple, combine: str) -> list[dict]:
-    """The swept values of each case (dotted path -> value), in case order (lengths checked
-    by :func:`_case_count`)."""
-    det = {p: v for p, v in axes.items() if p not in random_paths}
-    rnd = {p: v for p, v in axes.items() if p in random_paths}
-    samples = [dict(zip(rnd, vals)) for vals in zip(*rnd.values())] if rnd else [{}]
-    if combine == "zip":
-        return [dict(zip(axes, vals)) for vals in zip(*axes.values())]
-    det_cases = [dict(zip(det, vals)) for vals in itertools.product(*det.values())] if det else [{}]
-    out = []
-    for d in det_cases:
-        for s in samples:
-            out.append({p: (d | s)[p] for p in axes})
-    return out
-
-
-def _joint_keys(fixed: dict, axes: dict) -> tuple[str, ...]:
-    """The [set] paths of a :data:`JOINT_TABLES` table that an axis also sets a key of: a
-    profile's ``times`` in [set] with its ``speeds`` as an axis is valid only with each case's
-    speeds, so those keys go with the cases (and into each case's ``set`` in the manifest)."""
-    def table(path: str) -> str:
-        return path.rpartition(".")[0]
-
-    swept = {table(p) for p in axes if table(p) in JOINT_TABLES}
-    return tuple(k for k in fixed if table(k) in swept)
-
-
 def _read(path: Path) -> tuple[dict, str]:
     from exudyn_gearbox.files import check_input_file
 
@@ -415,10 +222,10 @@ def _outputs(raw) -> tuple[tuple, float | None, float | None, tuple]:
         raise ParameterError("outputs.channels: must be a non-empty list of channel names "
                              "(exudyn-gearbox info --channels lists them)")
     rate = raw.get("sample_rate")
-    rate = None if rate is None else _number(rate, "outputs.sample_rate")
+    rate = None if rate is None else finite_number(rate, "outputs.sample_rate")
     transient = raw.get("transient")
     if transient is not None:
-        transient = _number(transient, "outputs.transient")
+        transient = finite_number(transient, "outputs.transient")
         if transient < 0:
             raise ParameterError(f"outputs.transient = {transient!r} s: must be >= 0")
     features = raw.get("features", ["rms"])
@@ -465,13 +272,13 @@ def spec_from_dict(raw: dict, folder: Path | None = None, text: str = "", name: 
     fixed = raw.get("set", {})
     if not isinstance(fixed, dict):
         raise ParameterError("[set] must be a table of dotted path = value")
-    axes, random_paths = _axes(raw.get("axes"), seed, combine)
+    axes, random_paths = parse_axes(raw.get("axes"), seed, combine, MAX_CASES)
     for path in axes:
         if path in fixed:
             raise ParameterError(f"{path!r} is both in [set] and in [axes]: give it in one")
     channels, rate, transient, features = _outputs(raw.get("outputs"))
     base = _base(raw, folder or Path.cwd())
-    joint = _joint_keys(fixed, axes)
+    joint = joint_keys(fixed, axes)
     base_run = with_overrides(load_run(base), {k: v for k, v in fixed.items() if k not in joint})
     t_end = base_run.solver.t_end
     if transient is None:
@@ -481,7 +288,8 @@ def spec_from_dict(raw: dict, folder: Path | None = None, text: str = "", name: 
     if transient >= t_end:
         raise ParameterError(f"outputs.transient = {transient!r} s: must be shorter than solver.t_end = {t_end!r} s")
     _check_outputs(channels, rate, float(transient), features, base_run)  # once, before the cases
-    combinations = [{**{k: fixed[k] for k in joint}, **c} for c in _combinations(axes, random_paths, combine)]
+    combinations = [{**{k: fixed[k] for k in joint}, **c}
+                    for c in axis_combinations(axes, random_paths, combine)]
     cases = _validated_cases(base_run, combinations, backend, progress)
     spec = SweepSpec(name=str(raw.get("name", name)), base=base, combine=combine, seed=seed, backend=backend,
                      fixed=dict(fixed), axes=axes, random_axes=random_paths, channels=channels,

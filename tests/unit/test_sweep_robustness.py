@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from exudyn_gearbox.errors import GearboxError, ParameterError
+from exudyn_gearbox.sweep import axes as axes_module
 from exudyn_gearbox.sweep import spec as spec_module
 from exudyn_gearbox.sweep.dataset import JOURNAL, MANIFEST, STORE, DatasetWriter, drop_partial_line, read_journal
 from exudyn_gearbox.sweep.spec import spec_advice, spec_from_dict
@@ -67,7 +68,7 @@ def test_the_product_of_the_axes_is_bounded(monkeypatch):
                                    {"start": 60.0, "stop": 30.0, "step": -7.0},
                                    {"start": 1.0, "stop": 2.0, "num": 7}])
 def test_an_axis_length_counted_from_its_table_equals_its_values(table):
-    assert spec_module._axis_length("x", table) == len(spec_module._range_values("x", table))
+    assert axes_module.axis_length("x", table) == len(axes_module.range_values("x", table))
 
 
 def test_validation_reports_progress_and_cases_hold_only_their_values(monkeypatch):
