@@ -49,10 +49,11 @@ class ResolvedOutputs:
     """An :class:`OutputSpec` checked against a system and a run's solver settings: what the
     backend stores, and the settings the result records (:func:`make_result`)."""
 
-    channels: tuple  # Channel objects, in the order asked for
+    channels: tuple  # Channel objects, in the order asked for (then the inputs of "fixed" ones)
     store_every: int
     requested: OutputSpec = OutputSpec()  # what was asked for (a result's [outputs] table)
     settings: object = None  # the SolverSettings of the run (a result's [solver] table)
+    hidden: tuple = ()  # names of channels stored only as inputs of "fixed" channels, not kept
 
     def select(self, source: str, system) -> np.ndarray:
         """Indices the backend reads for the channels of ``source`` (q, v, a: DOF; aux: output)."""
@@ -95,7 +96,10 @@ def resolve(spec: OutputSpec | None, system, settings) -> ResolvedOutputs:
         channels = tuple(registry[n] for n in dict.fromkeys(spec.channels))
     every = store_every(spec.sample_rate, dt)
     check_sample_count(spec.sample_rate, settings.t_end)
-    return ResolvedOutputs(channels, every, spec, settings)
+    shown = {ch.name for ch in channels}
+    hidden = tuple(dict.fromkeys(name for ch in channels if ch.source == "fixed"
+                                 for name in system.fixed_frame_inputs(ch.name) if name not in shown))
+    return ResolvedOutputs(channels + tuple(registry[n] for n in hidden), every, spec, settings, hidden)
 
 
 MIN_SAMPLES = 16
@@ -224,9 +228,16 @@ def make_result(system, time, rows: dict, outputs: ResolvedOutputs, metadata: di
     counters = {source: 0 for source in ("q", "v", "a", "aux", "nominal")}
     channels = {}
     for ch in outputs.channels:
+        if ch.source == "fixed":
+            continue
         block = rows[ch.source]
         channels[ch.name] = block[counters[ch.source]]
         counters[ch.source] += 1
+    fixed = {ch.name: system.fixed_frame_row(ch.name, time, channels) for ch in outputs.channels
+             if ch.source == "fixed"}  # from the stored rows: a planetary stage's fixed-frame signals
+    channels = {ch.name: fixed[ch.name] if ch.source == "fixed" else channels[ch.name] for ch in outputs.channels
+                if ch.name not in outputs.hidden}
+    kept = tuple(ch for ch in outputs.channels if ch.name not in outputs.hidden)
     meta = {
         "parameter_set": system.params.name,
         "parameters": parameters_document(run_parameters(system.params, outputs.settings, metadata,
@@ -242,7 +253,7 @@ def make_result(system, time, rows: dict, outputs: ResolvedOutputs, metadata: di
         "load_profile": profile_metadata(getattr(system.params.operating, "load_profile", None), "torques"),
         "bearing_frequencies_hz": system.bearing_frequencies(),
         "named_frequencies_hz": named_frequencies(system).as_dict(),  # exudyn_gearbox/frequencies.py
-        "channels": channel_metadata(outputs.channels),
+        "channels": channel_metadata(kept),
         "store_every": outputs.store_every,
     }
     meta.update(metadata)

@@ -43,7 +43,7 @@ from functools import cached_property
 import numpy as np
 
 from exudyn_gearbox.errors import ParameterError
-from exudyn_gearbox.model.components import Component, Dof, ElementBlock, LinearLink, Node, assemble
+from exudyn_gearbox.model.components import Channel, Component, Dof, ElementBlock, LinearLink, Node, assemble
 from exudyn_gearbox.model.gearbox import rotor_inertia
 from exudyn_gearbox.model.system import GearboxSystem
 from exudyn_gearbox.model.train_components import TrainSwitches
@@ -269,8 +269,8 @@ def planetary_components(train, carrier_speed_hz: float | None = None, derived: 
             parts.append(planet_bearing(f"{stage.name}_p{n}", f"planetary.{stage.name}.planet_bearing", bp, label,
                                         carrier, geo.centre_radius, psi, derived["hertz_constants"]["planet"],
                                         w_o - cage_angular_speed(bp, f_rel), w_o, omega, derived["duration_s"]))
-            loads += _centrifugal((f"x_s{label}", f"y_s{label}"), bp.mass_inner, omega, geo.centre_radius, psi)
-            loads += _centrifugal((f"x_p{label}", f"y_p{label}"), bp.mass_outer, omega, geo.centre_radius, psi)
+            loads += _centrifugal((f"x_s_{label}", f"y_s_{label}"), bp.mass_inner, omega, geo.centre_radius, psi)
+            loads += _centrifugal((f"x_p_{label}", f"y_p_{label}"), bp.mass_outer, omega, geo.centre_radius, psi)
         for kind, member in (("sun", stage.sun), ("ring", stage.ring)):
             g = mesh_geometry(kind, psi, geo, sense)
             name = f"mesh_{stage.name}_{kind}{n}"
@@ -367,7 +367,57 @@ class PlanetarySystem(TrainSwitches, GearboxSystem):
 
     @cached_property
     def channels(self):
-        return tuple(self.assembly.channels)
+        """The assembly's channels (carrier frame), then the fixed-frame ones (source
+        ``"fixed"``, :meth:`fixed_frame_row`): each member's Hertz bearing's resonator
+        acceleration ``a_r<j>`` along its ``resonator_direction`` as an accelerometer on the
+        housing measures it, and ``sensor_<stage>`` (docs/planetary.md, "Fixed-frame signals")."""
+        fixed = [Channel(f"a_r{j}", "m/s^2", f"acceleration of bearing {j}'s resonator along {d} in the fixed frame "
+                         "(an accelerometer on the housing)", "fixed", f"a_r{j}", ("rms", "spectrum") if i == 0 else ())
+                 for i, (j, d) in enumerate(self._resonators.items())]
+        stage = self.stage
+        if any(t.name.startswith(f"mesh_{stage.name}_ring") for t in self.terms):
+            fixed.append(Channel(f"sensor_{stage.name}", "N", "the ring-planet mesh forces weighted by their transfer "
+                                 f"path to an accelerometer on the ring at {math.degrees(stage.sensor_angle):g} deg "
+                                 "(McFadden & Smith 1985: w = (1 + cos phi) / 2 of each planet's angle phi from it)",
+                                 "fixed", f"sensor_{stage.name}"))
+        return tuple(self.assembly.channels) + tuple(fixed)
+
+    @cached_property
+    def _resonators(self) -> dict:
+        """Label -> resonator direction ("x" or "y") of each member's Hertz bearing."""
+        return {b.label: b.resonator_direction for b in self.params.bearings if b.model == "hertz"}
+
+    def fixed_frame_inputs(self, name: str) -> list[str]:
+        """The carrier-frame channels the fixed-frame channel ``name`` is computed from."""
+        if name.startswith("a_r") and name[len("a_r"):] in self._resonators:
+            j = name[len("a_r"):]
+            return [f"x_r{j}", f"y_r{j}", f"v_x_r{j}", f"v_y_r{j}", f"a_x_r{j}", f"a_y_r{j}"]
+        if name == f"sensor_{self.stage.name}":
+            return [f"mesh_force_{self.stage.name}_ring{n}" for n in range(1, self.stage.planets + 1)]
+        raise KeyError(f"no fixed-frame channel {name!r}")
+
+    def fixed_frame_row(self, name: str, time, channels: dict) -> np.ndarray:
+        """The fixed-frame channel ``name`` at ``time`` [s] from the carrier-frame ``channels``
+        (name -> row). A point of the carrier-frame coordinates r has the absolute acceleration
+        R(Omega t) (r'' + 2 Omega J r' - Omega^2 r) (J = z x, the carrier's nominal angle
+        Omega t, Omega = 2 pi carrier_speed_hz); ``a_r<j>`` is its component along the
+        resonator's direction. ``sensor_<stage>`` is sum_n w(psi_n + Omega t - phi_s) F_rn(t),
+        w(phi) = (1 + cos phi) / 2 (McFadden & Smith 1985), phi_s the stage's sensor angle."""
+        t = np.asarray(time, dtype=float)
+        omega = 2.0 * math.pi * self.carrier_speed_hz
+        c, s = np.cos(omega * t), np.sin(omega * t)
+        x = [np.asarray(channels[k], dtype=float) for k in self.fixed_frame_inputs(name)]
+        if name.startswith("a_r"):
+            rx, ry, vx, vy, ax, ay = x
+            bx = ax - 2.0 * omega * vy - omega ** 2 * rx
+            by = ay + 2.0 * omega * vx - omega ** 2 * ry
+            direction = self._resonators[name[len("a_r"):]]
+            return c * bx - s * by if direction == "x" else s * bx + c * by
+        stage = self.stage
+        out = np.zeros_like(t)
+        for psi, force in zip(stage.angles, x):
+            out += 0.5 * (1.0 + np.cos(psi + omega * t - stage.sensor_angle)) * force
+        return out
 
     def at_rest(self) -> PlanetarySystem:
         """The same system in the fixed frame at standstill (no carrier-frame terms)."""

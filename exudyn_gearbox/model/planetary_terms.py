@@ -116,9 +116,10 @@ def _isotropic(where: str, b, *pairs: tuple[str, str]) -> None:
                                  "support that differs in x and y would change with time: give both the same value")
 
 
-def _contact_term(label: str, where: str, b, k_re: float, cage_speed: float, race_speeds: dict,
+def _contact_term(label: str, suffix: str, where: str, b, k_re: float, cage_speed: float, race_speeds: dict,
                   dofs: tuple[str, str, str, str], duration: float) -> ForceTerm:
-    """The ball-contact term of bearing ``b`` (label ``label``) with its cage at ``cage_speed``
+    """The ball-contact term ``bearing_<label>`` of bearing ``b`` (channels ``F_x<suffix>``,
+    ``F_y<suffix>``) with its cage at ``cage_speed``
     [rad/s] relative to the carrier frame; a spall on the race ``"inner"`` / ``"outer"`` turns at
     ``race_speeds[race]`` [rad/s] relative to that frame (module docstring)."""
     if b.cage_slip:
@@ -141,8 +142,8 @@ def _contact_term(label: str, where: str, b, k_re: float, cage_speed: float, rac
         data[layout.offset("ring_speed")] = race_speeds[b.defect.location]
         zone = "exudyn_gearbox.model.defect_forces:defect_zone_mask"
     return ForceTerm(name=f"bearing_{label}", kernel=kernel, dofs=dofs, layout=layout, data=data,
-                     aux=tuple(Channel(f"{a}{label}", "N", f"ball-contact force of bearing {label}, {a[-1]} "
-                                       "(carrier frame, on the outer ring)", "aux", f"{a}{label}")
+                     aux=tuple(Channel(f"{a}{suffix}", "N", f"ball-contact force of bearing {label}, {a[-1]} "
+                                       "(carrier frame, on the outer ring)", "aux", f"{a}{suffix}")
                                for a in BEARING_AUX),
                      reference=reference, gap_pairs=((dofs[0], dofs[2]), (dofs[1], dofs[3])), zone_kernel=zone)
 
@@ -161,7 +162,7 @@ def member_bearing(label: str, where: str, b, body: str, k_re: float, cage_speed
                ("damping_inner_x", "damping_inner_y"), ("damping_outer_x", "damping_outer_y"))
     j = label
     xs, ys, xp, yp, xr, yr = f"x_s{j}", f"y_s{j}", f"x_p{j}", f"y_p{j}", f"x_r{j}", f"y_r{j}"
-    term = _contact_term(j, where, b, k_re, cage_speed_abs - omega,
+    term = _contact_term(j, j, where, b, k_re, cage_speed_abs - omega,
                          {"inner": member_speed - omega, "outer": -omega}, (xs, ys, xp, yp), duration)
     links = []
     for q in ("x", "y"):
@@ -194,8 +195,8 @@ def planet_bearing(label: str, where: str, b, planet: str, carrier: str, centre_
     _isotropic(where, b, ("stiffness_inner_x", "stiffness_inner_y"), ("stiffness_outer_x", "stiffness_outer_y"),
                ("damping_inner_x", "damping_inner_y"), ("damping_outer_x", "damping_outer_y"))
     j = label
-    xs, ys, xp, yp = f"x_s{j}", f"y_s{j}", f"x_p{j}", f"y_p{j}"
-    term = _contact_term(j, where, b, k_re, cage_speed, {"inner": 0.0, "outer": planet_speed},
+    xs, ys, xp, yp = f"x_s_{j}", f"y_s_{j}", f"x_p_{j}", f"y_p_{j}"
+    term = _contact_term(j, f"_{j}", where, b, k_re, cage_speed, {"inner": 0.0, "outer": planet_speed},
                          (xs, ys, xp, yp), duration)
     # the inner ring on the pin R_c (cos psi, sin psi) of the carrier: B (x_s, y_s, x_c, y_c, theta_c)
     pin = np.array([[1.0, 0.0, -1.0, 0.0, centre_radius * math.sin(psi)],
@@ -204,10 +205,10 @@ def planet_bearing(label: str, where: str, b, planet: str, carrier: str, centre_
     blocks = [ElementBlock(f"pin_{j}", (xs, ys, f"x_{carrier}", f"y_{carrier}", f"theta_{carrier}"),
                            stiffness=b.stiffness_inner_x * btb,
                            damping=b.damping_inner_x * btb if b.damping_inner_x else None, group="shaft")]
-    blocks += frame_blocks(f"s{j}", (xs, ys), b.mass_inner, omega, 0.0)
-    blocks += frame_blocks(f"p{j}", (xp, yp), b.mass_outer, omega, 0.0)
-    links = [LinearLink(f"k_p{q}{j}", f"{q}_p{j}", f"{q}_{planet}", b.stiffness_outer_x, b.damping_outer_x, "shaft")
-             for q in ("x", "y")]
+    blocks += frame_blocks(f"s_{j}", (xs, ys), b.mass_inner, omega, 0.0)
+    blocks += frame_blocks(f"p_{j}", (xp, yp), b.mass_outer, omega, 0.0)
+    links = [LinearLink(f"k_p{q}_{j}", f"{q}_p_{j}", f"{q}_{planet}", b.stiffness_outer_x, b.damping_outer_x,
+                        "shaft") for q in ("x", "y")]
     return Component(
         name=f"bearing_{j}",
         dofs=_point(xs, ys, f"bearing {j} inner ring (on the pin)") + _point(xp, yp, f"bearing {j} outer ring (in "

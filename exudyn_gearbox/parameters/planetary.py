@@ -159,6 +159,13 @@ class TrainPlanetary:
         The stage's meshes (from ``[defaults.mesh]`` unless the stage's ``mesh`` table sets
         them): ``"constant"`` stiffness k [N/m]; the damping ratio [-] as a train mesh's;
         ``"consistent"`` geometry (the line of action from the pressure angle).
+    tooth_model, tooth_torsion, contact_loss
+        The meshes' tooth cantilever and torsion (``mesh_model = "pem"``) and tooth separation
+        (``"pem"`` only), as a train mesh's.
+    sensor_angle : float
+        [rad] (``sensor_angle_deg`` in files, default 90, +y): the position on the ring of the
+        accelerometer of the channel ``sensor_<name>`` (the ring-planet mesh forces weighted by
+        their transfer path to it, McFadden & Smith 1985; docs/planetary.md, "Fixed-frame signals").
     """
 
     name: str
@@ -176,6 +183,7 @@ class TrainPlanetary:
     tooth_model: str = "root"
     tooth_torsion: bool = True
     contact_loss: bool = False
+    sensor_angle: float = field(default=0.5 * math.pi, metadata=ANGLE)
     _label: str = field(default="planetary", repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -211,7 +219,7 @@ class TrainPlanetary:
                                  "(or [defaults.mesh] constant_mesh_stiffness)")
         else:
             check_positive(self, "constant_mesh_stiffness")
-        check_finite(self, "mesh_damping_ratio")
+        check_finite(self, "mesh_damping_ratio", "sensor_angle")
         check_non_negative(self, "mesh_damping_ratio")
         if self.mesh_geometry != "consistent":
             raise ParameterError(f"{where}mesh_geometry = {self.mesh_geometry!r}: planetary meshes take the "

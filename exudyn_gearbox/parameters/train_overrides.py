@@ -125,7 +125,15 @@ def _file_path(train: GearTrain, raw: dict, path: str) -> str:
             raise ParameterError(f"{where}: no {kind} {segments[1]!r} ({head}: {', '.join(names)})"
                                  f"{_nearest_path(train, path)}")
         index = names.index(segments[1])
-        if head == "bearings" and train.bearings[index].model == "spring":
+        if head == "planetary" and segments[2:3] == ["planet_bearing"] and len(segments) > 3 \
+                and train.planetary[index].planet_bearing.model == "hertz":
+            # a Hertz planet bearing's keys are a bearing table's, flat beside its model
+            from exudyn_gearbox.parameters.bearings import BearingParams
+            from exudyn_gearbox.parameters.train_loading import UNUSED_RESONATOR
+
+            keys = ["model"] + [k for k in valid_keys(BearingParams) if k not in UNUSED_RESONATOR]
+            _check_keys(train, path, segments[3:], BearingParams, keys, f"{head}.{segments[1]}.planet_bearing")
+        elif head == "bearings" and train.bearings[index].model == "spring":
             from exudyn_gearbox.parameters.train_loading import SPRING_BEARING_KEYS
 
             keys = [k for k in SPRING_BEARING_KEYS if k != "source"]
