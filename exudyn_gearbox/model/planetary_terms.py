@@ -149,7 +149,8 @@ def _contact_term(label: str, suffix: str, where: str, b, k_re: float, cage_spee
 
 
 def _point(dof_x: str, dof_y: str, text: str) -> tuple[Dof, Dof]:
-    return (Dof(dof_x, "translation", f"{text}, x (carrier frame)"), Dof(dof_y, "translation", f"{text}, y (carrier frame)"))
+    return (Dof(dof_x, "translation", f"{text}, x (carrier frame)"),
+            Dof(dof_y, "translation", f"{text}, y (carrier frame)"))
 
 
 def member_bearing(label: str, where: str, b, body: str, k_re: float, cage_speed_abs: float, member_speed: float,
@@ -178,7 +179,8 @@ def member_bearing(label: str, where: str, b, body: str, k_re: float, cage_speed
         name=f"bearing_{j}",
         dofs=_point(xs, ys, f"bearing {j} inner ring") + _point(xp, yp, f"bearing {j} outer ring")
         + _point(xr, yr, f"bearing {j} resonator"),
-        nodes=(Node(f"ring_s{j}", "point2d", (xs, ys), b.mass_inner), Node(f"ring_p{j}", "point2d", (xp, yp), b.mass_outer),
+        nodes=(Node(f"ring_s{j}", "point2d", (xs, ys), b.mass_inner),
+               Node(f"ring_p{j}", "point2d", (xp, yp), b.mass_outer),
                Node(f"resonator_r{j}", "point2d", (xr, yr), b.mass_resonator)),
         links=tuple(links), blocks=tuple(blocks), terms=(term,),
         channels=tuple(Channel(f"a_{q}_r{j}", "m/s^2", f"acceleration of bearing {j}'s resonator, {q} (carrier "
@@ -213,7 +215,8 @@ def planet_bearing(label: str, where: str, b, planet: str, carrier: str, centre_
         name=f"bearing_{j}",
         dofs=_point(xs, ys, f"bearing {j} inner ring (on the pin)") + _point(xp, yp, f"bearing {j} outer ring (in "
                                                                                   "the planet)"),
-        nodes=(Node(f"ring_s{j}", "point2d", (xs, ys), b.mass_inner), Node(f"ring_p{j}", "point2d", (xp, yp), b.mass_outer)),
+        nodes=(Node(f"ring_s{j}", "point2d", (xs, ys), b.mass_inner),
+               Node(f"ring_p{j}", "point2d", (xp, yp), b.mass_outer)),
         links=tuple(links), blocks=tuple(blocks), terms=(term,),
         info={"bearing": b, "hertz_constant": k_re, "cage_speed": cage_speed,
               "shaft_speed_hz": abs(planet_speed) / (2.0 * math.pi)})  # the races' relative speed
