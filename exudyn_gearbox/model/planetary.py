@@ -200,7 +200,8 @@ def _member_parts(train, stage, derived: dict, speeds: dict, torques: dict, omeg
             label = f"{s.name}_{side}"
             torque = torques[shaft] if side == "drive" else -op.load_torque
             sense = math.copysign(1.0, _speed(speeds, stage, shaft))  # the torque drives / brakes the motion
-            parts.append(rotor_inertia(label, rotor["inertia"], torque * sense, f"shaft {s.name}: {side} rotation"))
+            torque = torque * sense + (derived.get("drive_trim", 0.0) if side == "drive" else 0.0)
+            parts.append(rotor_inertia(label, rotor["inertia"], torque, f"shaft {s.name}: {side} rotation"))
             links.append(LinearLink(f"k_{label}", f"theta_{label}", f"theta_{s.name}", rotor["torsional_stiffness"],
                                     rotor["torsional_damping"], "shaft"))
     return parts, links, blocks, inertias
@@ -346,6 +347,7 @@ class PlanetarySystem(TrainSwitches, GearboxSystem):
     carrier_speed_hz: float = 0.0
     speeds: dict | None = None
     meshes: dict | None = None
+    drive_trim: float = 0.0  # [N m] on the drive rotor (:func:`drive_trim`)
 
     @property
     def stage(self):
@@ -378,7 +380,8 @@ class PlanetarySystem(TrainSwitches, GearboxSystem):
         if any(t.name.startswith(f"mesh_{stage.name}_ring") for t in self.terms):
             fixed.append(Channel(f"sensor_{stage.name}", "N", "the ring-planet mesh forces weighted by their transfer "
                                  f"path to an accelerometer on the ring at {math.degrees(stage.sensor_angle):g} deg "
-                                 "(McFadden & Smith 1985: w = (1 + cos phi) / 2 of each planet's angle phi from it)",
+                                 "(McFadden & Smith 1985: a Hann window of each planet's angle from it, "
+                                 f"{math.degrees(stage.sensor_half_width):g} deg half-width)",
                                  "fixed", f"sensor_{stage.name}"))
         return tuple(self.assembly.channels) + tuple(fixed)
 
@@ -401,8 +404,11 @@ class PlanetarySystem(TrainSwitches, GearboxSystem):
         (name -> row). A point of the carrier-frame coordinates r has the absolute acceleration
         R(Omega t) (r'' + 2 Omega J r' - Omega^2 r) (J = z x, the carrier's nominal angle
         Omega t, Omega = 2 pi carrier_speed_hz); ``a_r<j>`` is its component along the
-        resonator's direction. ``sensor_<stage>`` is sum_n w(psi_n + Omega t - phi_s) F_rn(t),
-        w(phi) = (1 + cos phi) / 2 (McFadden & Smith 1985), phi_s the stage's sensor angle."""
+        resonator's direction. ``sensor_<stage>`` is sum_n w(psi_n + Omega t - phi_s) F_rn(t)
+        (McFadden & Smith 1985), phi_s the stage's sensor angle, w the Hann window
+        (1 + cos(pi phi / beta)) / 2 for |phi| < beta (phi wrapped to (-pi, pi]), 0 beyond,
+        beta the sensor's half-width: a planet adds its mesh force to the signal as it passes
+        the sensor, so the signal is modulated at the planet-pass frequency and its harmonics."""
         t = np.asarray(time, dtype=float)
         omega = 2.0 * math.pi * self.carrier_speed_hz
         c, s = np.cos(omega * t), np.sin(omega * t)
@@ -415,8 +421,10 @@ class PlanetarySystem(TrainSwitches, GearboxSystem):
             return c * bx - s * by if direction == "x" else s * bx + c * by
         stage = self.stage
         out = np.zeros_like(t)
+        beta = stage.sensor_half_width
         for psi, force in zip(stage.angles, x):
-            out += 0.5 * (1.0 + np.cos(psi + omega * t - stage.sensor_angle)) * force
+            phi = np.angle(np.exp(1j * (psi + omega * t - stage.sensor_angle)))
+            out += np.where(np.abs(phi) < beta, 0.5 * (1.0 + np.cos(math.pi * phi / beta)), 0.0) * force
         return out
 
     def at_rest(self) -> PlanetarySystem:
@@ -514,8 +522,17 @@ def build_planetary_system(train, components=None, duration: float = 0.0,
         parts = components(train, {"carrier_speed_hz": f_c, "speeds": speeds, **derived})
     else:
         parts = list(components)
-    sun = derived["meshes"].get("sun")
     assembly = assemble(parts)
+    if components is None and assembly.terms and f_c != 0.0:  # the drive trim (docs/planetary.md)
+        untrimmed = _planetary_system(train, assembly, derived, f_c, speeds)
+        derived = dict(derived, drive_trim=drive_trim(untrimmed))
+        assembly = assemble(planetary_components(train, f_c, derived))
+    return _planetary_system(train, assembly, derived, f_c, speeds)
+
+
+def _planetary_system(train, assembly, derived: dict, f_c: float, speeds: dict) -> PlanetarySystem:
+    stage = train.planetary[0]
+    sun = derived["meshes"].get("sun")
     mesh_damping = 0.0
     if sun is not None:
         mesh_damping = next(t.data[t.layout.offset("damping")] for t in assembly.terms
@@ -524,7 +541,33 @@ def build_planetary_system(train, components=None, duration: float = 0.0,
                            geometry=_NoMeshTable() if sun is None else sun["geometry"],
                            mesh_table=_NoMeshTable() if sun is None else sun["table"],
                            hertz_constants=tuple(derived["hertz_constants"].values()), mesh_damping=float(mesh_damping),
-                           carrier_speed_hz=f_c, speeds=speeds, meshes=derived["meshes"])
+                           carrier_speed_hz=f_c, speeds=speeds, meshes=derived["meshes"],
+                           drive_trim=float(derived.get("drive_trim", 0.0)))
+
+
+def drive_trim(system) -> float:
+    """The torque [N m] added to the drive rotor's so that the stage's free rotation carries no
+    net torque at the static equilibrium of ``system`` (docs/planetary.md, "The drive trim").
+
+    In the carrier frame the small-displacement equations take every moment arm and line of
+    action at its nominal position. A planet that lags its pin by the bearing's deflection d
+    under the transmitted load then gets a tangential centrifugal force m Omega^2 d that the
+    exact kinematics would turn into the radius (its moment about the centre is 0): the
+    linearised model's free rotation carries about sum m Omega^2 R_c d, second order in the
+    deflections (0.016 N m, 1.3e-4 of the carrier torque, in the shipped set). Unbalanced, it
+    speeds the free rotation up and the carrier's deviation grows as t^2 until the small-angle
+    kinematics fail (0.4 s there). The trim is the residual of the held rotation at the
+    static equilibrium, carried to the drive rotor through the free rotation's mode shape
+    (the null vector of the tangent stiffness there)."""
+    from exudyn_gearbox.model.linearization import linearized_matrices, residual, static_equilibrium
+
+    t, q0 = static_equilibrium(system)
+    r = residual(system, t, q0)
+    held = int(np.argmax(np.abs(r)))
+    _, k, _ = linearized_matrices(system, q0, np.zeros_like(q0), t)
+    mode = np.linalg.svd(k)[2][-1]
+    drive = system.dofs.index(f"theta_{system.params.operating.input_shaft}_drive")
+    return float(-r[held] * mode[held] / mode[drive])
 
 
 def standstill(system):

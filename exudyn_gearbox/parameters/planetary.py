@@ -162,10 +162,12 @@ class TrainPlanetary:
     tooth_model, tooth_torsion, contact_loss
         The meshes' tooth cantilever and torsion (``mesh_model = "pem"``) and tooth separation
         (``"pem"`` only), as a train mesh's.
-    sensor_angle : float
-        [rad] (``sensor_angle_deg`` in files, default 90, +y): the position on the ring of the
-        accelerometer of the channel ``sensor_<name>`` (the ring-planet mesh forces weighted by
-        their transfer path to it, McFadden & Smith 1985; docs/planetary.md, "Fixed-frame signals").
+    sensor_angle, sensor_half_width : float
+        [rad] (``sensor_angle_deg``, ``sensor_half_width_deg`` in files, defaults 90 and 90): the
+        position on the ring of the accelerometer of the channel ``sensor_<name>`` (the
+        ring-planet mesh forces weighted by their transfer path to it, McFadden & Smith 1985),
+        and the angular distance beyond which a planet's mesh adds nothing to it, in (0, 180]
+        deg (docs/planetary.md, "Fixed-frame signals").
     """
 
     name: str
@@ -184,6 +186,7 @@ class TrainPlanetary:
     tooth_torsion: bool = True
     contact_loss: bool = False
     sensor_angle: float = field(default=0.5 * math.pi, metadata=ANGLE)
+    sensor_half_width: float = field(default=0.5 * math.pi, metadata=ANGLE)
     _label: str = field(default="planetary", repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -220,6 +223,7 @@ class TrainPlanetary:
         else:
             check_positive(self, "constant_mesh_stiffness")
         check_finite(self, "mesh_damping_ratio", "sensor_angle")
+        check_angle(self, "sensor_half_width", 0.0, 180.0, low_open=True)
         check_non_negative(self, "mesh_damping_ratio")
         if self.mesh_geometry != "consistent":
             raise ParameterError(f"{where}mesh_geometry = {self.mesh_geometry!r}: planetary meshes take the "
