@@ -135,6 +135,7 @@ def planetary_physics(train, duration: float = 0.0) -> dict:
     from exudyn_gearbox.physics.internal_geometry import InternalPairGeometry
     from exudyn_gearbox.physics.internal_mesh_table import build_internal_mesh_table
     from exudyn_gearbox.physics.mesh_table_build import build_mesh_stiffness_table
+    from exudyn_gearbox.physics.tooth_crack import check_crack
 
     stage = train.planetary[0]
     meshes = {}
@@ -143,9 +144,15 @@ def planetary_physics(train, duration: float = 0.0) -> dict:
             pair = stage_pair(train, stage, kind)
             build, geometry = ((build_mesh_stiffness_table, GearPairGeometry) if kind == "sun"
                                else (build_internal_mesh_table, InternalPairGeometry))
-            table = build(pair, SHAFT_MOTION_RANGE, tooth_model=stage.tooth_model, tooth_torsion=stage.tooth_torsion)
+            options = {"tooth_model": stage.tooth_model, "tooth_torsion": stage.tooth_torsion}
+            table = build(replace(pair, crack=None), SHAFT_MOTION_RANGE, **options)
             meshes[kind] = {"pair": pair, "geometry": geometry.from_params(pair), "table": table,
-                            "k_mean": float(table.nominal_summary()["mean_n_per_m"])}
+                            "k_mean": float(table.nominal_summary()["mean_n_per_m"]), "crack": {}}
+            if pair.crack is not None:  # a cracked sun tooth: its table, read by every sun mesh
+                check_crack(pair, pair.crack, stage.tooth_model, f"planetary.{stage.name}.sun_crack")
+                cracked = build(pair, SHAFT_MOTION_RANGE, crack=pair.crack, **options)
+                meshes[kind]["crack"] = {"crack_table": cracked.kernel_data(), "crack_teeth": float(pair.teeth_pinion),
+                                         "crack_tooth": float(pair.crack.tooth)}
     hertz = {b.label: b.params for b in train.bearings if b.model == "hertz"}
     if stage.planet_bearing.model == "hertz":
         hertz["planet"] = stage.planet_bearing.params
@@ -265,7 +272,7 @@ def planetary_components(train, carrier_speed_hz: float | None = None, derived: 
                                        stiffness=bearing.stiffness * btb,
                                        damping=bearing.damping * btb if bearing.damping else None, group="shaft"))
         else:
-            bp = bearing.params
+            bp = bearing.params if n == stage.defect_planet else replace(bearing.params, defect=None)
             w_o = 2.0 * math.pi * f_rel  # the outer ring (in the planet) relative to the pin
             parts.append(planet_bearing(f"{stage.name}_p{n}", f"planetary.{stage.name}.planet_bearing", bp, label,
                                         carrier, geo.centre_radius, psi, derived["hertz_constants"]["planet"],
@@ -281,7 +288,7 @@ def planetary_components(train, carrier_speed_hz: float | None = None, derived: 
             z = sun_gear.teeth if kind == "sun" else -ring_gear.teeth
             phase0 = -s_rel * z * (psi - stage.angles[0]) / (2.0 * math.pi)
             parts.append(stage_mesh(kind, name, member, label, g, psi, pem[kind]["table"], pem[kind]["k_mean"],
-                                    damping[kind], values, phase0, stage.contact_loss))
+                                    damping[kind], values, phase0, stage.contact_loss, pem[kind]["crack"]))
         blocks += frame_blocks(label, (f"x_{label}", f"y_{label}"), p.mass, omega, 0.0)
         if omega:  # the pin's centrifugal preload turns with the carrier: its moment's tangent
             preload = _pin_preload(stage, bearing, orbiting, omega, geo.centre_radius, f_c)

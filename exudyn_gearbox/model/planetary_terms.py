@@ -82,14 +82,15 @@ def stationary_damper(label: str, dofs_a: tuple[str, str], dofs_b: tuple[str, st
 
 
 def stage_mesh(kind: str, name: str, member: str, planet: str, geo: dict, psi: float, table,
-               k_mean: float, damping: float, values: dict, phase0: float, contact_loss: bool) -> Component:
+               k_mean: float, damping: float, values: dict, phase0: float, contact_loss: bool,
+               crack: dict | None = None) -> Component:
     """The mesh term of the ``kind`` ("sun" or "ring") mesh ``name`` between the member body
     ``member`` and the planet body ``planet`` (DOF labels) at the angle ``psi`` [rad]: ``geo``
     the mesh's line of action and levers (:func:`~exudyn_gearbox.model.planetary.mesh_geometry`),
     ``table`` its stiffness table, ``k_mean`` [N/m] its mean stiffness (the static start's
     stand-in), ``damping`` c_t [N s/m], ``values`` the header values the meshes of a stage
     share (frequency, centre distance, teeth, base pitch), ``phase0`` [mesh cycles] (module
-    docstring)."""
+    docstring); ``crack`` the blocks of a cracked sun tooth (:func:`~exudyn_gearbox.model.gearbox.gear_mesh`)."""
     d = geo["d"]
     if kind == "sun":  # the sun as the kernel's pinion: the force on it is -F d_s
         loa, r_pin, r_ge = -d, geo["member_lever"], geo["planet_lever"]
@@ -103,7 +104,7 @@ def stage_mesh(kind: str, name: str, member: str, planet: str, geo: dict, psi: f
                   eccentricity_pinion=0.0, eccentricity_gear=0.0, runout_phase_pinion=0.0, runout_phase_gear=0.0)
     own = ((f"x_{member}", f"y_{member}"),) * 2
     other = ((f"x_{planet}", f"y_{planet}"),) * 2
-    return gear_mesh(member, planet, own, other, header, table.kernel_data(), k_mean, name=name,
+    return gear_mesh(member, planet, own, other, header, table.kernel_data(), k_mean, crack=crack, name=name,
                      suffix=name[len("mesh"):], contact_set=False)
 
 

@@ -22,6 +22,7 @@ from exudyn_gearbox.errors import ParameterError
 from exudyn_gearbox.parameters.bearings import BearingParams
 from exudyn_gearbox.parameters.checks import (
     ANGLE,
+    CRACK_ANGLE_MAX_DEG,
     PRESSURE_ANGLE_MAX_DEG,
     check_angle,
     check_finite,
@@ -136,6 +137,34 @@ class PlanetBearing:
 
 
 @dataclass(frozen=True, kw_only=True)
+class SunCrack:
+    """A root crack of one sun tooth (``sun_crack = {...}`` of a stage with ``mesh_model =
+    "pem"``): the mesh-stiffness model of a cracked tooth (``docs/faults.md``) in the sun-planet
+    meshes, which meet the tooth in turn.
+
+    Attributes
+    ----------
+    tooth : int
+        0-based sun tooth: tooth 0 is in the pair that enters planet 1's mesh in mesh cycle 0.
+    depth : float
+        Crack length q from the root point [m], >= 0 (0: healthy).
+    angle : float
+        Crack angle to the tooth centre line [rad] (``angle_deg`` in files), in (0, 90] deg.
+    """
+
+    tooth: int
+    depth: float
+    angle: float = field(metadata=ANGLE)
+    _label: str = field(default="sun_crack", repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        check_int_at_least(self, "tooth", 0)
+        check_non_negative(self, "depth")
+        check_angle(self, "angle", 0.0, CRACK_ANGLE_MAX_DEG, low_open=True,
+                    what=" (crack angle to the tooth centre line)")
+
+
+@dataclass(frozen=True, kw_only=True)
 class TrainPlanetary:
     """One planetary stage (``[[planetary]]``).
 
@@ -168,6 +197,11 @@ class TrainPlanetary:
         ring-planet mesh forces weighted by their transfer path to it, McFadden & Smith 1985),
         and the angular distance beyond which a planet's mesh adds nothing to it, in (0, 180]
         deg (docs/planetary.md, "Fixed-frame signals").
+    sun_crack : SunCrack or None
+        A cracked sun tooth (``mesh_model = "pem"`` only).
+    defect_planet : int
+        The planet (1 ... N) whose bearing has the Hertz planet bearing's ``defect`` (a spall);
+        the other planets' bearings are healthy.
     """
 
     name: str
@@ -187,6 +221,8 @@ class TrainPlanetary:
     contact_loss: bool = False
     sensor_angle: float = field(default=0.5 * math.pi, metadata=ANGLE)
     sensor_half_width: float = field(default=0.5 * math.pi, metadata=ANGLE)
+    sun_crack: SunCrack | None = None
+    defect_planet: int = 1
     _label: str = field(default="planetary", repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -223,6 +259,13 @@ class TrainPlanetary:
         else:
             check_positive(self, "constant_mesh_stiffness")
         check_finite(self, "mesh_damping_ratio", "sensor_angle")
+        if self.sun_crack is not None and self.mesh_model != "pem":
+            raise ParameterError(f"{where}sun_crack: a cracked tooth changes the mesh stiffness of mesh_model = "
+                                 f"'pem' (this stage's meshes are {self.mesh_model!r})")
+        check_int_at_least(self, "defect_planet", 1)
+        if self.defect_planet > self.planets:
+            raise ParameterError(f"{where}defect_planet = {self.defect_planet}: must be in 1 ... {self.planets} "
+                                 "(the planet whose bearing has the spall)")
         check_angle(self, "sensor_half_width", 0.0, 180.0, low_open=True)
         check_non_negative(self, "mesh_damping_ratio")
         if self.mesh_geometry != "consistent":
@@ -329,5 +372,13 @@ def stage_pair(train, stage: TrainPlanetary, kind: str):
     pinion, gear = (member, planet) if kind == "sun" else (planet, member)
     for key in ("teeth", "bore_radius", "mass", "inertia"):
         values[f"{key}_pinion"], values[f"{key}_gear"] = getattr(pinion, key), getattr(gear, key)
+    crack = None
+    if kind == "sun" and stage.sun_crack is not None and stage.sun_crack.depth > 0.0:
+        from exudyn_gearbox.parameters.core import ToothCrack
+
+        c = stage.sun_crack
+        crack = ToothCrack(member="pinion", tooth=c.tooth, depth=c.depth, angle=c.angle,
+                           _label=f"planetary.{stage.name}.sun_crack")
     return GearParams(**values, te_mean=0.0, te_amplitude=0.0, te_phase=0.0, mesh_phase=0.0,
-                      mesh_damping_ratio=stage.mesh_damping_ratio, _label=f"planetary.{stage.name}.{kind}_mesh")
+                      mesh_damping_ratio=stage.mesh_damping_ratio, crack=crack,
+                      _label=f"planetary.{stage.name}.{kind}_mesh")
