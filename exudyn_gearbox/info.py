@@ -203,6 +203,14 @@ def system_mesh_stiffness_csv(system, samples: int = 1000) -> str:
     if meshes is None:
         return mesh_stiffness_csv(mesh_stiffness_curve(system.mesh_table, params.gear.teeth_pinion, samples),
                                   params.name)
+    if getattr(params, "planetary", ()):  # a planetary stage: its sun-planet and ring-planet meshes
+        curves = {kind: mesh_stiffness_curve(m["table"], m["pair"].teeth_pinion, samples) for kind, m in meshes.items()}
+        if not curves:
+            from exudyn_gearbox.errors import ParameterError
+
+            raise ParameterError("--mesh-stiffness: the stage's meshes have constant stiffness (mesh_model = "
+                                 "'constant'): no curve to write")
+        return meshes_stiffness_csv(curves, params.name)
     curves = {m.name: mesh_stiffness_curve(meshes[m.name]["table"], params.pair(m.name).teeth_pinion, samples)
               for m in params.meshes}
     return meshes_stiffness_csv(curves, params.name)

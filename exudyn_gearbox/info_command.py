@@ -15,13 +15,19 @@ __all__ = ["cmd_info"]
 
 
 def _info_train(args, setup, system) -> int:
-    """``info`` of a gear train: shafts, meshes, bearings (:mod:`exudyn_gearbox.train_info`)."""
-    from exudyn_gearbox.train_info import train_info_data, train_info_lines
+    """``info`` of a gear train: shafts, meshes, bearings (:mod:`exudyn_gearbox.train_info`), or of
+    a planetary one (:mod:`exudyn_gearbox.planetary_info`)."""
+    if setup.params.planetary:
+        from exudyn_gearbox.planetary_info import planetary_info_data as info_data
+        from exudyn_gearbox.planetary_info import planetary_info_lines as info_lines_of
+    else:
+        from exudyn_gearbox.train_info import train_info_data as info_data
+        from exudyn_gearbox.train_info import train_info_lines as info_lines_of
 
-    data = train_info_data(setup, system, channels=args.channels)
+    data = info_data(setup, system, channels=args.channels)
     _info_exudyn_items(args, system, data)
     _info_mesh_stiffness(args, system, data)
-    return _print_info(args, data, train_info_lines)
+    return _print_info(args, data, info_lines_of)
 
 
 def _info_exudyn_items(args, system, data: dict) -> None:

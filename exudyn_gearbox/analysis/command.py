@@ -14,6 +14,11 @@ MIN_SAMPLES = 32
 """Samples a channel needs for a diagnosis [-]."""
 
 
+UNRESOLVED_SHOWN = 5
+"""The readable summary lists this many unresolved pairs of named frequencies (those that need
+the longest runs), then their count: a planetary stage's registry has 20-odd lines and 80 pairs
+of them can lie within 2.5 bins of a short run."""
+
 def analyze_file(run, channel: str, envelope: str | None = None, transient: float | None = None,
                  plot=None, force: bool = False, orders: bool = False, reference: str | None = None,
                  max_order: float | None = None, ordergram=None, ordergram_axis: str | None = None) -> dict:
@@ -202,10 +207,14 @@ def diagnosis_lines(data: dict) -> list[str]:
         out.append("named frequencies: " + ", ".join(f"{k} {v:.5g} Hz" for k, v in named.items()))
     else:
         out.append("named frequencies: none (the file's metadata has no speeds or bearing frequencies)")
-    for pair in data["unresolved"]:
+    unresolved = sorted(data["unresolved"], key=lambda p: -p["needed_duration_s"])
+    for pair in unresolved[:UNRESOLVED_SHOWN]:
         out.append(f"resolution too coarse: {pair['a']} ({pair['a_hz']:.5g} Hz) and {pair['b']} "
                    f"({pair['b_hz']:.5g} Hz) are {pair['separation_hz']:.3g} Hz apart, less than 2.5 bins; "
                    f"separating them needs >= {pair['needed_duration_s']:.3g} s after the transient")
+    if len(unresolved) > UNRESOLVED_SHOWN:
+        out.append(f"resolution too coarse: {len(unresolved) - UNRESOLVED_SHOWN} more pairs of named frequencies "
+                   f"(--json lists them all); the {UNRESOLVED_SHOWN} above need the longest runs")
     out.append(f"spectral lines ({len(data['lines'])} largest):" if data["lines"] else "spectral lines: none detected")
     if data["lines"]:
         out += _line_table(data["lines"], unit)
