@@ -207,9 +207,9 @@ def test_the_drive_trim_balances_the_free_rotation(system):
 ])
 def test_phasing_rule(teeth, planets, torque, force):
     """Parker (2000) by hand: l z / N integer (torque), integer +- 1 (force)."""
-    for l in range(1, 7):
-        rule = phasing_rule(teeth, planets, l)
-        assert rule["torque"] == (l in torque) and rule["force"] == (l in force), l
+    for harmonic in range(1, 7):
+        rule = phasing_rule(teeth, planets, harmonic)
+        assert rule["torque"] == (harmonic in torque) and rule["force"] == (harmonic in force), harmonic
 
 
 def _harmonics(signal, t, f_m, count=6):
@@ -218,8 +218,8 @@ def _harmonics(signal, t, f_m, count=6):
     w = np.hanning(x.size)
     spec = 2 * np.abs(np.fft.rfft(x * w)) / w.sum()
     f = np.fft.rfftfreq(x.size, t[1] - t[0])
-    return np.array([spec[max(np.argmin(np.abs(f - l * f_m)) - 2, 0):np.argmin(np.abs(f - l * f_m)) + 3].max()
-                     for l in range(1, count + 1)])
+    bins = [int(np.argmin(np.abs(f - h * f_m))) for h in range(1, count + 1)]
+    return np.array([spec[max(i - 2, 0):i + 3].max() for i in bins])
 
 
 @pytest.fixture(scope="module")
@@ -255,8 +255,8 @@ def test_the_mesh_phasing_rule_in_a_run(train, run):
     torque = _harmonics(loads["torque"][keep] / r_b, res.time[keep], system.mesh_frequency)
     force = _harmonics(loads["force_x"][keep], res.time[keep], system.mesh_frequency)
     for amplitudes, key in ((torque, "torque"), (force, "force")):
-        present = [a for l, a in enumerate(amplitudes, start=1) if phasing_rule(28, 3, l)[key]]
-        absent = [a for l, a in enumerate(amplitudes, start=1) if not phasing_rule(28, 3, l)[key]]
+        present = [a for h, a in enumerate(amplitudes, start=1) if phasing_rule(28, 3, h)[key]]
+        absent = [a for h, a in enumerate(amplitudes, start=1) if not phasing_rule(28, 3, h)[key]]
         assert max(absent) < 0.05 * min(present), (key, amplitudes)
 
 
