@@ -47,6 +47,7 @@ from exudyn_gearbox.model.components import Channel, Component, Dof, ElementBloc
 from exudyn_gearbox.model.gearbox import rotor_inertia
 from exudyn_gearbox.model.system import GearboxSystem
 from exudyn_gearbox.model.train_components import TrainSwitches
+from exudyn_gearbox.model.planetary_physics import drive_trim, planetary_physics
 from exudyn_gearbox.model.planetary_terms import frame_blocks, member_bearing, planet_bearing, stage_mesh
 from exudyn_gearbox.parameters.planetary import stage_gear
 from exudyn_gearbox.parameters.planetary_kinematics import (
@@ -118,50 +119,6 @@ def _mesh_block(name: str, member: str, planet: str, g: dict, k: float, c: float
 def _equivalent_inertia(j_a: float, r_a: float, j_b: float, r_b: float) -> float:
     """The pair's equivalent mass J_a J_b / (J_a r_b^2 + J_b r_a^2) [kg] (today's mesh damping)."""
     return j_a * j_b / (j_a * r_b ** 2 + j_b * r_a ** 2)
-
-
-def planetary_physics(train, duration: float = 0.0) -> dict:
-    """The derived physics of a train's (first) planetary stage, computed once per system
-    (backends and component functions read it, never recompute it): ``"meshes"``, for
-    ``mesh_model = "pem"``, the ``"sun"`` and ``"ring"`` pair's ``pair`` (GearParams),
-    ``geometry`` (the external pair's, or the internal one's), ``table`` (the external or the
-    internal mesh-stiffness table) and ``k_mean`` [N/m]; ``"hertz_constants"``: k_re
-    [N/m^1.5] by bearing label of each Hertz bearing (a planet bearing's under
-    ``"planet"``); ``"duration_s"``."""
-    from exudyn_gearbox.model.system import SHAFT_MOTION_RANGE, bearing_hertz_constants
-    from exudyn_gearbox.parameters.planetary import stage_pair
-    from exudyn_gearbox.physics.bearing_defects import check_defect
-    from exudyn_gearbox.physics.gear_geometry import GearPairGeometry
-    from exudyn_gearbox.physics.internal_geometry import InternalPairGeometry
-    from exudyn_gearbox.physics.internal_mesh_table import build_internal_mesh_table
-    from exudyn_gearbox.physics.mesh_table_build import build_mesh_stiffness_table
-    from exudyn_gearbox.physics.tooth_crack import check_crack
-
-    stage = train.planetary[0]
-    meshes = {}
-    if stage.mesh_model == "pem":
-        for kind in ("sun", "ring"):
-            pair = stage_pair(train, stage, kind)
-            build, geometry = ((build_mesh_stiffness_table, GearPairGeometry) if kind == "sun"
-                               else (build_internal_mesh_table, InternalPairGeometry))
-            options = {"tooth_model": stage.tooth_model, "tooth_torsion": stage.tooth_torsion}
-            table = build(replace(pair, crack=None), SHAFT_MOTION_RANGE, **options)
-            meshes[kind] = {"pair": pair, "geometry": geometry.from_params(pair), "table": table,
-                            "k_mean": float(table.nominal_summary()["mean_n_per_m"]), "crack": {}}
-            if pair.crack is not None:  # a cracked sun tooth: its table, read by every sun mesh
-                check_crack(pair, pair.crack, stage.tooth_model, f"planetary.{stage.name}.sun_crack")
-                cracked = build(pair, SHAFT_MOTION_RANGE, crack=pair.crack, **options)
-                meshes[kind]["crack"] = {"crack_table": cracked.kernel_data(), "crack_teeth": float(pair.teeth_pinion),
-                                         "crack_tooth": float(pair.crack.tooth)}
-    hertz = {b.label: b.params for b in train.bearings if b.model == "hertz"}
-    if stage.planet_bearing.model == "hertz":
-        hertz["planet"] = stage.planet_bearing.params
-    for label, b in hertz.items():
-        if b.defect is not None:
-            where = f"planetary.{stage.name}.planet_bearing" if label == "planet" else f"bearings.{label}"
-            check_defect(b, b.defect, f"{where}.defect")
-    k_re = dict(zip(hertz, bearing_hertz_constants(tuple(hertz.values())))) if hertz else {}
-    return {"meshes": meshes, "hertz_constants": k_re, "duration_s": float(duration)}
 
 
 def _member_parts(train, stage, derived: dict, speeds: dict, torques: dict, omega: float):
@@ -550,31 +507,6 @@ def _planetary_system(train, assembly, derived: dict, f_c: float, speeds: dict) 
                            hertz_constants=tuple(derived["hertz_constants"].values()), mesh_damping=float(mesh_damping),
                            carrier_speed_hz=f_c, speeds=speeds, meshes=derived["meshes"],
                            drive_trim=float(derived.get("drive_trim", 0.0)))
-
-
-def drive_trim(system) -> float:
-    """The torque [N m] added to the drive rotor's so that the stage's free rotation carries no
-    net torque at the static equilibrium of ``system`` (docs/planetary.md, "The drive trim").
-
-    In the carrier frame the small-displacement equations take every moment arm and line of
-    action at its nominal position. A planet that lags its pin by the bearing's deflection d
-    under the transmitted load then gets a tangential centrifugal force m Omega^2 d that the
-    exact kinematics would turn into the radius (its moment about the centre is 0): the
-    linearised model's free rotation carries about sum m Omega^2 R_c d, second order in the
-    deflections (0.016 N m, 1.3e-4 of the carrier torque, in the shipped set). Unbalanced, it
-    speeds the free rotation up and the carrier's deviation grows as t^2 until the small-angle
-    kinematics fail (0.4 s there). The trim is the residual of the held rotation at the
-    static equilibrium, carried to the drive rotor through the free rotation's mode shape
-    (the null vector of the tangent stiffness there)."""
-    from exudyn_gearbox.model.linearization import linearized_matrices, residual, static_equilibrium
-
-    t, q0 = static_equilibrium(system)
-    r = residual(system, t, q0)
-    held = int(np.argmax(np.abs(r)))
-    _, k, _ = linearized_matrices(system, q0, np.zeros_like(q0), t)
-    mode = np.linalg.svd(k)[2][-1]
-    drive = system.dofs.index(f"theta_{system.params.operating.input_shaft}_drive")
-    return float(-r[held] * mode[held] / mode[drive])
 
 
 def standstill(system):
