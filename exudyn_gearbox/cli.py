@@ -150,7 +150,9 @@ def cmd_modes(args) -> int:
         options = getattr(params, "options", None)  # a train: its shafts' models
         shaft_model = options.shaft_model if options is not None else "/".join(sorted({s.model for s in params.shafts}))
         where = "standstill" if speed == 0.0 else f"{speed:g} Hz input speed"
-        how = ("the linear model (constant mesh stiffness, docs/planetary.md)" if getattr(params, "planetary", ())
+        linear = getattr(params, "planetary", ()) and params.planetary[0].mesh_model == "constant" and not any(
+            b.model == "hertz" for b in params.bearings) and params.planetary[0].planet_bearing.model == "spring"
+        how = ("the linear model (constant mesh stiffness, spring bearings; docs/planetary.md)" if linear
                else f"linearised at the static equilibrium ({what})")
         print(f"modes of {params.name} ({shaft_model} shafts, {args.backend}) at {where}, {how}:")
         print(f"  {'f [Hz]':>10} {'f_d [Hz]':>10} {'zeta':>8}  description")

@@ -398,7 +398,8 @@ class PlanetarySystem(TrainSwitches, GearboxSystem):
     # --- modes: Lin & Parker's classes -----------------------------------------------------
     def mode_groups(self) -> list[tuple[str, np.ndarray]]:
         """(label, DOF indices) of the groups a mode is described by: each member's
-        translation and rotation, the planets' translations and rotations, the rotors."""
+        translation and rotation, the planets' translations and rotations, the drive and load
+        rotors, the Hertz bearings' rings and resonators."""
         ix = self.dofs.index
         out = []
         for m in self.stage_info["members"]:
@@ -408,9 +409,12 @@ class PlanetarySystem(TrainSwitches, GearboxSystem):
         out.append(("planets translation", np.array([ix(f"{q}_{p}") for p in planets for q in ("x", "y")])))
         out.append(("planets rotation", np.array([ix(f"theta_{p}") for p in planets])))
         used = {int(i) for _, idx in out for i in idx}
-        rest = [i for i in range(self.n_dof) if i not in used]
-        if rest:
-            out.append(("drive and load rotors", np.array(rest)))
+        rotors = [i for i in range(self.n_dof) if i not in used and self.dofs.is_rotation(self.dof_names[i])]
+        rings = [i for i in range(self.n_dof) if i not in used and i not in rotors]
+        if rotors:
+            out.append(("drive and load rotors", np.array(rotors)))
+        if rings:
+            out.append(("bearing rings and resonators", np.array(rings)))
         return out
 
     def mode_kind(self, shares: dict) -> str:
