@@ -15,13 +15,13 @@ is the deviation of the body's angle from its nominal one (a scalar, the same in
   the planet-centre radius R_c by its bearing: an :class:`ElementBlock` K = k B^T B, C = c B^T B
   over (x_n, y_n, x_c, y_c, theta_c), B the pin's relative displacement
   (x_n - x_c + R_c sin psi theta_c, y_n - y_c - R_c cos psi theta_c).
-* Each mesh (sun-planet external, ring-planet internal): the constant-stiffness mesh as a block
-  K = k w w^T, C = c w w^T over the two bodies, w the gradient of the mesh deflection
+* Each mesh (sun-planet external, ring-planet internal): with ``mesh_model = "constant"`` a
+  block K = k w w^T, C = c w w^T over the two bodies, w the gradient of the mesh deflection
   delta = d . (u_a - u_b) + theta_a (rho_a x d) - theta_b (rho_b x d), d the line of action
-  (the direction of the tooth force on body a's mate... docs/planetary.md, "Meshes"), rho the
-  vector from each centre to the pitch point. The existing mesh kernel is not used: its
-  deflection and Delta a are those of an external pair, and its line of centres is fixed in the
-  plane (what a kernel term would need: docs/planetary.md, "What the mesh kernel would need").
+  (docs/planetary.md, "Meshes"), rho the vector from each centre to the pitch point; with
+  ``"pem"`` the train's mesh term with signed levers and the internal table
+  (:func:`~exudyn_gearbox.model.planetary_terms.stage_mesh`).
+* Hertz bearings on members and planets: :mod:`~exudyn_gearbox.model.planetary_terms`.
 * At speed (Omega != 0): per body of mass m, the Coriolis block 2 m Omega [[0, -1], [1, 0]] on
   its (x, y) (an ElementBlock's gyroscopic matrix at spin speed Omega), the centripetal
   stiffness -m Omega^2 I, the circulatory stiffness c Omega [[0, -1], [1, 0]] of each damper to
@@ -31,7 +31,9 @@ is the deviation of the body's angle from its nominal one (a scalar, the same in
   force turns with the carrier; without it the free rotation of the carrier would come out
   unstable at speed: docs/planetary.md, "The carrier frame").
 
-Everything is linear: the system has no force term, and its modes need no static equilibrium.
+With constant meshes and spring bearings everything is linear: the system has no force term,
+and its modes need no static equilibrium. Derived physics (tables, Hertz constants, the drive
+trim): :mod:`~exudyn_gearbox.model.planetary_physics`.
 """
 
 from __future__ import annotations
