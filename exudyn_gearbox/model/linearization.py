@@ -78,6 +78,10 @@ def nonfinite_forces_text(system, t: float, q: np.ndarray) -> str:
 def _deflection_advice(system) -> str:
     """What to change when the load deflects the model too far (for messages)."""
     p = system.params
+    if getattr(p, "planetary", ()):  # a planetary stage: its members' and planets' supports
+        return ("the load (operating.load_torque = {:.4g} N m) deflects the stage's bearings and supports beyond "
+                "the model's range: stiffen them (bearings, planet_bearing, the drive and load torsion) or lower "
+                "the load".format(p.operating.load_torque))
     beam = getattr(p, "options", None) is not None and p.options.shaft_model == "beam"
     supports = ("the beam shafts (shafts.input, shafts.output: segments, material) and bearing supports"
                 if beam else "the bearing supports")

@@ -291,8 +291,8 @@ def _speed(speeds: dict, stage, shaft: str) -> float:
     return speeds[role]
 
 
-NOT_BUILT = ("planetary stages: only their modes are built yet (exudyn-gearbox modes; simulate, compare and "
-             "report of a planetary train: not built yet, docs/planetary.md)")
+NOT_BUILT = ("planetary.stage.mesh_model = 'constant': the stage's meshes have constant stiffness, no "
+             "mesh-stiffness table (mesh_model = 'pem' has one per mesh)")
 
 
 class _NoMeshTable:
