@@ -4,6 +4,8 @@ import runpy
 import sys
 from pathlib import Path
 
+import pytest
+
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
@@ -63,3 +65,14 @@ def test_custom_component_example():
     v = rng.normal(scale=1e-3, size=system.n_dof)
     a_c, a_r = acceleration(system, 0.003, q, v), acceleration_reference(system, 0.003, q, v)
     assert np.max(np.abs(a_c - a_r)) <= 1e-9 * np.max(np.abs(a_r))
+
+
+@pytest.mark.slow
+def test_planetary_stage_example(tmp_path, capsys):
+    """The planetary example prints the torque balance and Parker's rule and draws its figure
+    (a 0.25 s run: about 4 s)."""
+    _run(EXAMPLES / "planetary_stage.py", "--t-end", "0.25", "--out", str(tmp_path))
+    out = capsys.readouterr().out
+    assert "torque balance T_sun / (N r_b,sun) = 283.8 N" in out and "l = 3: torque" in out
+    png = tmp_path / "planetary_stage.png"
+    assert png.exists() and png.stat().st_size > 50_000
