@@ -71,7 +71,9 @@ def test_custom_component_example():
 def test_planetary_stage_example(tmp_path, capsys):
     """The planetary example prints the torque balance and Parker's rule and draws its figure
     (a 0.25 s run: about 4 s)."""
-    _run(EXAMPLES / "planetary_stage.py", "--t-end", "0.25", "--out", str(tmp_path))
+    with pytest.raises(SystemExit) as done:  # the script ends with raise SystemExit(main())
+        _run(EXAMPLES / "planetary_stage.py", "--t-end", "0.25", "--out", str(tmp_path))
+    assert done.value.code == 0
     out = capsys.readouterr().out
     assert "torque balance T_sun / (N r_b,sun) = 283.8 N" in out and "l = 3: torque" in out
     png = tmp_path / "planetary_stage.png"
