@@ -124,10 +124,16 @@ def train_skip(ctx, why: str) -> str | None:
 
 def set_pair(params):
     """(the :class:`~exudyn_gearbox.parameters.core.GearParams` of the set's pair, a label): today's
-    ``gear``, or a gear train's first mesh (``train.pair``), named."""
+    ``gear``, a gear train's first mesh (``train.pair``), or a planetary stage's sun-planet pair,
+    named."""
     from exudyn_gearbox.parameters.train_run import is_train
 
     if not is_train(params):
         return params.gear, ""
+    if params.planetary:  # a planetary stage: its sun-planet mesh, whose table is the system's mesh_table
+        from exudyn_gearbox.parameters.planetary import stage_pair
+
+        stage = params.planetary[0]
+        return stage_pair(params, stage, "sun"), f"the sun-planet mesh of the planetary stage {stage.name}"
     mesh = params.meshes[0]
     return params.pair(mesh.name), f"mesh {mesh.name} ({mesh.driver} -> {mesh.driven}) of the gear train"

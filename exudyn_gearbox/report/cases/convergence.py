@@ -25,6 +25,9 @@ FLOOR = 1e-12
 def not_applicable(ctx) -> str | None:
     """Why the case does not run on the report's set: a gear train of several meshes (one
     mesh keeps today's channels and runs rk4-aligned)."""
+    if getattr(ctx.params, "planetary", ()):
+        return train_skip(ctx, "its reference and half its series are rk4-aligned, which a planetary stage's "
+                          "several meshes cannot run, and its signal y_pin is the paper's pinion")
     if len(getattr(ctx.params, "meshes", ())) <= 1:
         return None
     return train_skip(ctx, "its reference and half its series are rk4-aligned, which a train of several meshes "

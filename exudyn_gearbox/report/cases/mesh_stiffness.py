@@ -15,6 +15,15 @@ TITLE = "Mesh stiffness against ISO 6336-1 and a published potential-energy resu
 PAPER = False
 
 
+def not_applicable(ctx) -> str | None:
+    """A planetary stage of constant mesh stiffness has no potential-energy table to compare."""
+    stages = getattr(ctx.params, "planetary", ())
+    if stages and stages[0].mesh_model != "pem":
+        return (f"not run on {ctx.label}: its planetary meshes have constant stiffness (mesh_model = "
+                f"{stages[0].mesh_model!r}); the internal-gear table against ISO 6336-1 is docs/mesh_stiffness.md's")
+    return None
+
+
 def run(ctx):
     return []
 
