@@ -443,6 +443,13 @@ class PlanetarySystem(TrainSwitches, GearboxSystem):
         cycles] relative to planet 1's (Parker & Lin 2004; docs/planetary.md, "Mesh phases")."""
         return dict(self.stage_info["mesh_phases"])
 
+    @property
+    def rotation_frame(self):
+        """A speed or load profile's frame (:func:`~exudyn_gearbox.model.profile.rotation_frame`):
+        refused, the carrier frame turns at a constant speed."""
+        raise ParameterError("operating.speed_profile / load_profile: not built for planetary stages yet (the model "
+                             "is written in the frame of a carrier turning at constant speed; docs/planetary.md)")
+
     free_rotation = True
     """The drive train of a stage turns freely (the held member's torsional support aside); in
     the carrier frame the pins' preload and the planets' centripetal terms leave that rotation a

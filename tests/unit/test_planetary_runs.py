@@ -330,3 +330,11 @@ def test_the_free_rotation_does_not_speed_up():
     keep = res.time > 0.1
     c, _, _ = np.polyfit(res.time[keep], res.channels["theta_carrier"][keep], 2)
     assert abs(c) < 0.01
+
+
+def test_a_profile_on_a_stage_is_refused(train):
+    """The carrier frame turns at a constant speed: a speed profile is refused in one line."""
+    setup = with_overrides(load_run(SET), {"operating.speed_profile.times": [0.0, 0.1],
+                                           "operating.speed_profile.speeds": [20.0, 30.0], "solver.t_end": 0.01})
+    with pytest.raises(ParameterError, match="not built for planetary stages yet"):
+        simulate(setup)
