@@ -26,10 +26,11 @@ name                value                                                  unit
 A line feature names its frequency as ``line:[k*]name[+-[j*]name ...]``, k and j positive
 integers, each ``name`` one of the gearbox's named frequencies (:mod:`exudyn_gearbox.frequencies`):
 ``f_r(<shaft>)``, ``f_m(<mesh>)``, ``BPFO(<bearing>)``, ``BPFI(...)``, ``BSF(...)``, ``FTF(...)``,
-``f_r1``, ``f_r2`` for every gearbox, and ``f_m``, ``bpfo_N``, ``bpfi_N``, ``bsf_N``, ``ftf_N``
+``f_r1``, ``f_r2`` for every gearbox, a planetary stage's ``f_p(<stage>)``, ``f_pp(...)``,
+``f_sun(...)``, ``f_planet(...)``, ``f_ring(...)``, and ``f_m``, ``bpfo_N``, ``bpfi_N``, ``bsf_N``, ``ftf_N``
 (N: bearing label) for the paper's set and a one-stage train; a bearing line in either case:
 ``line:f_m``, ``line:2*f_m``, ``line:f_m+f_r1``, ``line:2*f_m-3*f_r2``, ``line:bpfo_1``,
-``line:f_m(stage2)``, ``line:2*f_m(stage1)-f_r(input)``. The frequencies come from the run's
+``line:f_m(stage2)``, ``line:2*f_m(stage1)-f_r(input)``, ``line:f_m(stage)+f_pp(stage)``. The frequencies come from the run's
 metadata (its registry, ``named_frequencies_hz``; the older keys in a file without it); the amplitude is
 read as the validation report reads line amplitudes: the Hann amplitude spectrum of the channel
 from ``transient`` on (:func:`exudyn_gearbox.signal.amplitude_spectrum`), then
@@ -58,12 +59,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from exudyn_gearbox.errors import ParameterError
+from exudyn_gearbox.frequencies import BEARING_LINES, PLANETARY_LINES
 
 _LINE_NAMES = ("f_r1", "f_r2", "f_m")
 _BEARING_KINDS = ("bpfo", "bpfi", "bsf", "ftf")
 _NAME = r"[A-Za-z_][A-Za-z0-9_]*(?:\([A-Za-z0-9_-]+\))?"
 _TERM_RE = re.compile(rf"([+-])?(?:(\d+)\*)?({_NAME})")
-_PART_RE = re.compile(r"^(f_r|f_m|ftf|bpfo|bpfi|bsf)\([A-Za-z0-9_-]+\)$", re.IGNORECASE)
+#: A part-named line: a shaft's, a mesh's, a bearing's, or a planetary stage's (``f_pp(stage)``: the
+#: registry's lines, :mod:`exudyn_gearbox.frequencies`).
+_PART_RE = re.compile(rf"^(f_r|f_m|{'|'.join(BEARING_LINES)}|{'|'.join(PLANETARY_LINES)})\([A-Za-z0-9_-]+\)$",
+                      re.IGNORECASE)
 #: Fewest samples a spectral (line) feature accepts (as :func:`amplitude_spectrum`).
 MIN_SPECTRUM_SAMPLES = 16
 
@@ -167,7 +172,7 @@ def _check_name(name: str, feature: str, n_bearings: int | None, names=None) -> 
     elif not (name in _LINE_NAMES or _PART_RE.match(name)):
         raise ParameterError(f"feature {feature!r}: unknown frequency {name!r}; names are "
                              f"{', '.join(_LINE_NAMES)}, {', '.join(k + '_N' for k in _BEARING_KINDS)} "
-                             "(N: bearing), f_r(<shaft>), f_m(<mesh>), BPFO(<bearing>) ...")
+                             "(N: bearing), f_r(<shaft>), f_m(<mesh>), BPFO(<bearing>), f_pp(<stage>) ...")
     if names is not None and canonical_name(name) not in names:
         raise ParameterError(f"feature {feature!r}: unknown frequency {name!r}; the names of this gearbox are "
                              f"{', '.join(names)}")
