@@ -7,8 +7,8 @@ marked ``paper_case``; the others run on any set.
 from __future__ import annotations
 
 from exudyn_gearbox.report.cases import (convergence, cross_model, deviations, fig6, flexible_shafts, gear_errors,
-                                         localized_faults, mesh_stiffness, orbits, printed, runup, spectra, tables,
-                                         two_stage)
+                                         localized_faults, mesh_stiffness, orbits, planetary, printed, runup, spectra,
+                                         tables, two_stage)
 
 CASES = (fig6, spectra, tables, orbits, convergence, cross_model, mesh_stiffness, printed, flexible_shafts,
-         two_stage, runup, gear_errors, localized_faults, deviations)
+         two_stage, runup, planetary, gear_errors, localized_faults, deviations)
