@@ -10,7 +10,9 @@ f_m), gamma_rn = -z_r psi_n / 2 pi: Parker & Lin 2004), harmonic l of the mesh f
 amplitude A_l, gives at l f_m + k f_c the sum c_k A_l sum_n exp(i psi_n (k + l z_r)): for N
 equally spaced planets N c_k A_l where (l z_r + k) mod N = 0, and nothing elsewhere. The lines
 come in a family k = k0 + j N (k0 = -l z_r mod N), spaced by the planet-pass frequency N f_c
-and asymmetric about l f_m unless k0 = 0; their sizes follow the window's coefficients.
+and asymmetric about l f_m unless k0 = 0; their sizes follow the window's coefficients. (A
+line of harmonic l' != l may fall on the same frequency, at k' = k + (l - l') z_r: its c_k' is
+of order 1 / k'^3, below 1e-5 for |k'| >= z_r / 2 of the shipped set.)
 """
 
 from __future__ import annotations

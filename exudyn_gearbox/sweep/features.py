@@ -30,7 +30,8 @@ integers, each ``name`` one of the gearbox's named frequencies (:mod:`exudyn_gea
 ``f_sun(...)``, ``f_planet(...)``, ``f_ring(...)``, and ``f_m``, ``bpfo_N``, ``bpfi_N``, ``bsf_N``, ``ftf_N``
 (N: bearing label) for the paper's set and a one-stage train; a bearing line in either case:
 ``line:f_m``, ``line:2*f_m``, ``line:f_m+f_r1``, ``line:2*f_m-3*f_r2``, ``line:bpfo_1``,
-``line:f_m(stage2)``, ``line:2*f_m(stage1)-f_r(input)``, ``line:f_m(stage)+f_pp(stage)``. The frequencies come from the run's
+``line:f_m(stage2)``, ``line:2*f_m(stage1)-f_r(input)``, ``line:f_m(stage)+f_pp(stage)``. The
+frequencies come from the run's
 metadata (its registry, ``named_frequencies_hz``; the older keys in a file without it); the amplitude is
 read as the validation report reads line amplitudes: the Hann amplitude spectrum of the channel
 from ``transient`` on (:func:`exudyn_gearbox.signal.amplitude_spectrum`), then

@@ -30,7 +30,8 @@ Expected before running:
    0.04 N with it (0.15 s run); the harmonics the rule allows are set by the mesh force's own
    spectrum and start at 0.37 N (the force at l = 1, N = 3). A factor 10 (20 dB) between the
    weakest allowed and the strongest forbidden harmonic tells the two classes apart on any
-   spectrum, with the measured 23-500 in hand.
+   spectrum; measured (2026-12-24): 51 (N = 3, quick build; 94 in the full one), 522 (N = 4),
+   50 (N = 5).
 3. **Planet-pass sidebands in the fixed sensor's signal** ``sensor_stage`` (the ring-planet
    mesh forces weighted by a Hann window of each planet's angle from a sensor on the ring,
    half-width 90 deg: McFadden & Smith 1985; :mod:`~exudyn_gearbox.analysis.planet_pass`).
@@ -43,12 +44,16 @@ Expected before running:
    within :data:`SIDEBAND_TOLERANCE` of N |c_k| A_l, and every line of |k| <= N outside the
    family (l f_m among them) below :data:`SIDEBAND_SUPPRESSION` times the pair's smaller line.
    What stands at those positions is not the meshes': the planets' Hertz bearings modulate
-   their mesh forces at their ball pass (Z f_cage = 89.07 Hz, 7 x 89.07 = 623.5 Hz beside f_m
-   in the carrier frame, 0.14 N against f_m's 0.83 N), and these lines, shifted by k f_c in the
-   sensor, fall within a bin of the grid (up to 0.065 N in a 2-period window; with linear
-   spring planet bearings the excluded lines drop to 0.024 N against a pair of 0.42 and
-   0.71 N). The first pair's agreement with N |c_k| A_l was measured to 4 % over windows of 2
-   to 16 carrier periods (a 2.5 s run); 10 % leaves a factor 2.
+   their mesh forces at their ball pass over the pin (Z f_cage = 89.07 Hz with the planet as
+   the turning outer ring; its 7th harmonic, 623.5 Hz, stands beside f_m in a planet's
+   ring-mesh force, 0.13 N against f_m's 0.82 N, in the carrier frame), and these lines,
+   shifted by k f_c in the sensor, fall within a bin of the grid: the largest, at k = -1, is
+   0.044 N, 1/7 of the pair's smaller line (3 and 6 carrier periods alike); with linear spring
+   planet bearings (3e8 N/m) every excluded line within +-N f_c drops below 0.0065 N (at f_m:
+   0.0048 N against a pair of 0.42 and 0.71 N, 1/87). The bound 1/3 is twice the planet
+   bearings' level. The first pair agrees with N |c_k| A_l to 0.7 % (measured, 3 and 6 periods); 10 % is about what a
+   planet-bearing line of the excluded lines' size would shift the weaker line by if it fell
+   on its bin.
 4. **Torque balance.** The mean sun-planet and ring-planet mesh force of every planet equals
    T_sun / (N r_b,sun) within :data:`FORCE_TOLERANCE` (T_sun = T_load f_c / f_s = 120 x 28 /
    120 = 28 N m, r_b,sun = m z_s cos(alpha) / 2 = 32.89 mm: 283.8 N; a planet's moment balance
@@ -63,7 +68,9 @@ Expected before running:
 The spectra analyse whole carrier periods after :data:`TRANSIENT` (:data:`PERIODS` of them, one
 for the planet-count runs), Hann-windowed: every line l f_m + k f_c then sits on a bin, whose
 Hann amplitude is exact (no scalloping), and lines of neighbouring k lie n bins apart, beyond a
-bin-centred line's main lobe (+-1 bin) for n >= 2.
+bin-centred line's main lobe (+-1 bin) for n >= 2. (In one period, n = 1, a line at l f_m +- f_c
+would add half of itself to the l f_m bin: the planet-count runs' harmonics of the sun's loads
+may hold that, which the ratios of expectation 2 include.)
 """
 
 from __future__ import annotations
@@ -95,8 +102,7 @@ SUPPRESSION = 0.1
 SIDEBAND_TOLERANCE = 0.10
 SIDEBAND_SUPPRESSION = 1.0 / 3.0
 """The lines outside the family within +-N f_c stay below a third of the first pair's smaller
-line: they are the planet bearings' lines (module docstring, 3), measured at up to 1/4.3 of it
-in a 2-period window and 1/5.6-1/6.8 in 3 to 6 periods."""
+line: they are the planet bearings' lines (module docstring, 3), measured at 1/7 of it."""
 FORCE_TOLERANCE = 0.01
 """The issue's 1 %."""
 PLANETS = (3, 4, 5)
@@ -323,10 +329,14 @@ def evaluate(ctx, outputs) -> CaseResult:
     s1, s2 = sidebands[1], sidebands[2]
     summary = (f"Lin & Parker's frequencies within {mode_worst:.1e}; phasing: smallest allowed / largest forbidden "
                + ", ".join(f"N = {p['planets']}: {p['ratio']:.3g}" for p in phasing)
-               + f"; sensor: f_m {'+'.join(f'{k:+d}' for k in s1['pair'])} f_c lines {fmt(s1['measured'][s1['pair'][0]], 3)}"
-               f" and {fmt(s1['measured'][s1['pair'][1]], 3)} N (spacing {s1['spacing_hz']:.4g} Hz), f_m itself "
+               + "; sensor: " + " and ".join(f"f_m {k:+d} f_c {fmt(s1['measured'][k], 3)} N" for k in s1["pair"])
+               + f" (spacing {s1['spacing_hz']:.4g} Hz), f_m itself "
                f"{fmt(s1['carrier_line_n'], 2)} N; mean mesh forces within "
                + ", ".join(f"{f['worst_relative'] * 100:+.2g} %" for f in forces) + " of the torque balance")
+    def listed(sb):
+        return ", ".join(f"k = {k:+d}: {sb['measured'][k]:.3g} / {sb['predicted'][k]:.3g}"
+                         for k in sb["family"] if abs(k) <= 8)
+
     findings = [
         f"Set {SET}: z_s / z_p / z_r = {num['z_s']} / {num['z_p']} / {num['z_r']}, sun {num['f_s']:g} Hz, carrier "
         f"{num['f_c']:g} Hz, f_m = {num['f_m']:g} Hz, f_pp = {num['planets'] * num['f_c']:g} Hz; T_sun = "
@@ -336,9 +346,9 @@ def evaluate(ctx, outputs) -> CaseResult:
         f"period after {COUNT_TRANSIENT:g} s; the sun's net mesh loads in the carrier frame "
         "(analysis/planetary_loads.py).",
         f"Sensor lines (l f_m + k f_c, measured / N |c_k| A_l): l = 1 (A_1 = {s1['mesh_line_n']:.4g} N) "
-        + ", ".join(f"k = {k:+d}: {s1['measured'][k]:.3g} / {s1['predicted'][k]:.3g}" for k in s1["family"] if abs(k) <= 8)
+        + listed(s1)
         + f"; l = 2 (A_2 = {s2['mesh_line_n']:.4g} N) "
-        + ", ".join(f"k = {k:+d}: {s2['measured'][k]:.3g} / {s2['predicted'][k]:.3g}" for k in s2["family"] if abs(k) <= 8)
+        + listed(s2)
         + f". Largest line outside the family within +-N f_c: l = 1 at k = {s1['largest_other_k']:+d}, "
         f"{s1['largest_other_n']:.3g} N; l = 2 at k = {s2['largest_other_k']:+d}, {s2['largest_other_n']:.3g} N "
         "(the planet bearings' ball-pass lines, module docstring).",
