@@ -197,6 +197,34 @@ def test_runup_case_meets_its_stated_expectations(quick_report):
         assert (out / name).stat().st_size > 10_000
 
 
+def test_planetary_case_meets_its_stated_expectations(quick_report):
+    """Issue 26: the planetary case's expectations (report/cases/planetary.py): Lin & Parker's
+    Table 1 within 0.1 % on both backends (the done-means); Parker's mesh phasing on the sun for
+    3, 4 and 5 planets; the ring sensor's lines at f_m + (k0 + j N) f_c and at 2 f_m, f_m itself
+    not among them; the mean mesh forces T_sun / (N r_b,sun) within 1 % for every planet count."""
+    out, metrics, _ = quick_report
+    verdicts = {v["id"]: v for v in metrics["verdicts"]}
+    assert verdicts["planetary"]["verdict"] == "reproduced", verdicts["planetary"]
+    case = metrics["planetary"]
+    assert all(case["checks"].values()), case["checks"]
+    assert case["modes"]["worst_relative"] <= 1e-3
+    # Parker's rule with z_s = 28: for 4 planets (z_s / N = 7, in phase) the torque carries every
+    # harmonic and the force none; the allowed at least 10 x the forbidden for each N
+    assert [p["planets"] for p in case["phasing"]] == [3, 4, 5]
+    assert all(p["ratio"] >= 10.0 for p in case["phasing"])
+    # z_r = 92, N = 3: at f_m the family k = 1 - 3 j (first pair +1, -2), at 2 f_m k = 2 - 3 j (-1, +2):
+    # the two largest lines within +-3 f_c are that pair, f_pp = 21 Hz apart, f_m itself far below
+    for harmonic, pair in (("1", [1, -2]), ("2", [-1, 2])):
+        side = case["sidebands"][harmonic]
+        assert sorted(side["two_largest_k"]) == sorted(pair) and side["spacing_hz"] == pytest.approx(21.0)
+        assert side["carrier_line_n"] < 0.1 * min(side["measured"][str(k)] for k in pair)
+    for f in case["mean_forces"]:
+        assert abs(f["worst_relative"]) <= 0.01, f
+    assert [round(f["torque_balance_n"], 1) for f in case["mean_forces"]] == [283.8, 212.8, 170.3]
+    for name in ("planetary_phasing.png", "planetary_sidebands.png"):
+        assert (out / name).stat().st_size > 10_000
+
+
 #: The generic cases that run on a gear train of several meshes, and those that say why not.
 TRAIN_RUNS = ("cross_model", "mesh_stiffness", "two_stage")
 TRAIN_SKIPS = ("fig8", "convergence", "flexible_shafts", "gear_errors", "localized_faults")
