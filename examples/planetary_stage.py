@@ -18,6 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from exudyn_gearbox.analysis.planet_pass import in_sideband_family  # noqa: E402
 from exudyn_gearbox.analysis.planetary_loads import member_mesh_loads, phasing_rule  # noqa: E402
 from exudyn_gearbox.parameters import load_run  # noqa: E402
 from exudyn_gearbox.parameters.planetary_kinematics import stage_geometry, stage_torques  # noqa: E402
@@ -84,7 +85,7 @@ def main(argv=None):
     axes[2].set_ylim(1e-3, 3 * sensor[band].max())
     z_r = z_s + 2 * stage.planet.teeth
     for k in range(-9, 10):
-        if (z_r + k) % n == 0:
+        if in_sideband_family(z_r, n, 1, k):
             axes[2].axvline(f_m + k * f_c, color="tab:green", ls=":", lw=0.8)
     axes[2].set_xlim(f_m - 10 * f_c, f_m + 10 * f_c)
     axes[2].set_title("ring sensor near f_m: green = f_m + k f_c with (z_r + k) mod N = 0 (planet-pass sidebands)")

@@ -2,9 +2,10 @@
 ``planetary.stage.planets = [3, 4, 5]`` through the sweep machinery (exudyn_gearbox/sweep,
 docs/sweeps.md). The same teeth (28 / 32 / 92) assemble for all three ((28 + 92) / N an
 integer). Each case's mean mesh forces are the torque balance T_sun / (N r_b,sun), and the line
-grammar names the stage's frequencies (``f_pp(stage)``, each case its own). In-process cases in
-the default tier (the engine's ``run_case`` and ``_record``, no cluster); the ``sweep`` command on
-a local cluster in the slow tier."""
+grammar names the stage's frequencies (``f_pp(stage)``, each case its own). In-process cases
+(the engine's ``run_case`` and ``_record``, no cluster) and the ``sweep`` command on a local
+cluster are in the slow tier (7 s and 11 s); the refusal of stage names on a gearbox without a
+stage in the default tier. The default tier's planetary runs are tests/unit/test_planetary_runs.py."""
 
 import json
 import math
@@ -58,6 +59,7 @@ def planet_sweep(tmp_path_factory):
     return spec, SweepResult.open(tmp / "out")
 
 
+@pytest.mark.slow
 def test_cases_are_the_planet_counts(planet_sweep):
     spec, result = planet_sweep
     assert spec.swept_paths == ("planetary.stage.planets",)
@@ -65,6 +67,7 @@ def test_cases_are_the_planet_counts(planet_sweep):
     assert list(result.features["status"]) == ["complete"] * 3
 
 
+@pytest.mark.slow
 def test_mean_mesh_forces_follow_the_torque_balance(planet_sweep):
     """1 %: the issue's bound. The mean over 12 mesh periods (f_m = 644 Hz, 18.6 ms) of a
     periodic force is its static value; the runs start from the static equilibrium, and the
@@ -79,6 +82,7 @@ def test_mean_mesh_forces_follow_the_torque_balance(planet_sweep):
             assert mean == pytest.approx(_torque_balance(planets), rel=0.01), (planets, name)
 
 
+@pytest.mark.slow
 def test_line_features_use_each_cases_planet_pass(planet_sweep):
     """f_pp(stage) = N f_c: each case's registry, so the feature reads a different frequency
     per case (21, 28, 35 Hz) while f_m(stage) = 644 Hz stays."""
