@@ -71,7 +71,7 @@ compiled with numba (the same equations run as plain Python, about 100x slower).
 
 Usage::
 
-    PYTHONPATH=. .venv/bin/python validation/planetary_fixed_frame.py [--t-end 0.05]
+    PYTHONPATH=. .venv/bin/python validation/planetary_fixed_frame.py [--t-end 0.1]
         [--out validation/planetary_fixed_frame.json]
 """
 
@@ -104,8 +104,8 @@ PLANET_STIFFNESS = 1e8
 """[N/m] The planets' spring bearings on their pins."""
 PLANET_DAMPING = 0.0
 """[N s/m] The planets' bearing dampers (the brief's case; :func:`main` also runs 500)."""
-T_END = 0.05
-"""[s] Compared span: 32 mesh periods, a third of a carrier turn (the carrier turns by 126 deg)."""
+T_END = 0.1
+"""[s] Compared span of :func:`main`: 64 mesh periods, 0.7 of a carrier turn (252 deg)."""
 SKIP = 0.0
 """[s] From where the differences are taken (0: from the start, the transient included)."""
 
@@ -116,7 +116,8 @@ PAR_NAMES = ("m_s", "J_s", "J_d", "m_r", "J_r", "m_c", "J_c", "J_l", "m_p", "J_p
              "c_ms", "c_mr", "z_s", "z_p", "gain", "N", "actual_phase")
 P = {name: i for i, name in enumerate(PAR_NAMES)}
 P_PLANETS = len(PAR_NAMES)  # then per planet: psi_n, phase0 of its sun mesh, phase0 of its ring mesh
-assert (P["m_s"], P["T_d"], P["c_ms"], P["N"], P["actual_phase"], P_PLANETS) == (0, 22, 34, 39, 40, 41)  # :func:`acceleration` reads these literally
+# :func:`acceleration` reads the vector by these positions literally
+assert (P["m_s"], P["T_d"], P["c_ms"], P["N"], P["actual_phase"], P_PLANETS) == (0, 22, 34, 39, 40, 41)
 N_AUX = 4  # per mesh: force [N], deflection [m], phase [-], Delta a [m]
 
 
@@ -465,7 +466,7 @@ def compare_case(train, t_end: float = T_END, trim: bool = False, actual_phase: 
     if not np.allclose(package["time"], reference["time"], rtol=0.0, atol=1e-12):
         raise RuntimeError("the two runs' time grids differ")
     return {"differences": differences(reference, package, compared_channels(system), skip),
-            "package": package, "reference": reference, "system": system}
+            "package": package, "reference": reference, "system": system, "dt": setup.solver.dt}
 
 
 GROUPS = {"mesh forces": ("mesh_force",), "planet x, y": ("x_stage", "y_stage"), "planet rotations": ("theta_stage",),
@@ -512,7 +513,8 @@ def main(argv=None) -> dict:
         print(f"{label} (0 ... {args.t_end:g} s; differences relative to each signal's range):")
         print(f"  {'':18s} {'range':>10s} {'max':>9s} {'p99':>9s} {'rms':>9s}")
         for group, row in results[label]["summary"].items():
-            print(f"  {group:18s} {row['range']:10.4g} {row['max_rel']:9.2e} {row['p99_rel']:9.2e} {row['rms_rel']:9.2e}")
+            print(f"  {group:18s} {row['range']:10.4g} {row['max_rel']:9.2e} {row['p99_rel']:9.2e} "
+                  f"{row['rms_rel']:9.2e}")
     record = {"set": BASE_SET, "member_bearings": {"stiffness": MEMBER_STIFFNESS, "damping": MEMBER_DAMPING},
               "planet_bearing_stiffness": PLANET_STIFFNESS, "t_end_s": args.t_end, "dt_s": 1e-6,
               "summary_groups_worst_channel": True, "cases": results}
