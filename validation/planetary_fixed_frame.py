@@ -67,7 +67,9 @@ positions are rotated by -Omega t (not by the carrier's actual angle) for the co
 rotations are compared as phi - (nominal angle).
 
 Both integrate with RK4 at the package's dt (1e-6 s); the reference's right-hand side is
-compiled with numba (the same equations run as plain Python, about 100x slower).
+compiled with numba (the same equations run as plain Python, about 100x slower), in every
+process anew (about 6 s): numba's cache of a function outside the package does not notice a
+change of the package's table kernel it calls (exudyn_gearbox/_compiled.py).
 
 Usage::
 
@@ -235,17 +237,17 @@ def initial_state(par: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return q, v
 
 
-@numba.njit(cache=True)
+@numba.njit
 def _wrap(a):
     return math.atan2(math.sin(a), math.cos(a))
 
 
-@numba.njit(cache=True)
+@numba.njit
 def _inv(a):
     return math.tan(a) - a
 
 
-@numba.njit(cache=True)
+@numba.njit  # not cached: numba's own cache would not see a change of the package's table kernel
 def acceleration(t, q, v, par, tab_s, tab_r, acc, aux):
     """The fixed-frame equations (module docstring): q'' into ``acc``, per mesh (sun 1, ring 1,
     sun 2, ...) force, deflection, phase and Delta a into ``aux``. DOFs: X_s, Y_s, phi_s, phi_d,
@@ -326,7 +328,7 @@ def acceleration(t, q, v, par, tab_s, tab_r, acc, aux):
         acc[i] = f[i] / (par[9] if (i - 11) % 3 == 2 else par[8])
 
 
-@numba.njit(cache=True)
+@numba.njit
 def _rk4(q, v, par, tab_s, tab_r, dt, n_steps, every, out_q, out_aux):
     n = q.size
     acc, a2, a3, a4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
