@@ -9,10 +9,12 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
+@pytest.mark.slow  # compiles the module of the example's own kinds (10 s cold); the default tier keeps the refusals
 def test_extended_topology_on_both_backends(default_params, default_solver):
     from exudyn_gearbox.backends import exudyn_backend, numpy_backend
     from exudyn_gearbox.model.system import build_system

@@ -29,6 +29,7 @@ def test_planetary_run_on_both_backends():
         assert scale > 0 and np.max(np.abs(x - y)) <= TOLERANCE * scale, name
 
 
+@pytest.mark.slow  # 2.5-4 s; the default tier keeps the planetary runs (test_planetary_runs) and modes on both backends
 def test_compare_passes_on_the_planetary_set():
     """Done-means: ``compare`` on the planetary set (matrices, eigenfrequencies, time responses)."""
     from exudyn_gearbox.compare import run_comparison

@@ -55,6 +55,7 @@ def test_info_backend_exudyn_of_a_train(capsys):
     assert "exudyn items: " in capsys.readouterr().out
 
 
+@pytest.mark.slow  # compiles the module of the example's own kinds (10 s cold); the default tier keeps the refusals
 def test_users_components_on_a_train_on_both_backends():
     """The example's absorber (a new DOF, node, link, channel on bearing 1's outer ring) and cubic
     support (a new kernel, on the input shaft's body) added to ``two_stage``'s topology

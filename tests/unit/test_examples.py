@@ -39,6 +39,7 @@ def test_speed_sweep_example():
     assert all(r["a_r1_at_f_m"] > 0 and r["delta_a_rms"] > 0 for r in rows)
 
 
+@pytest.mark.slow  # compiles the module of the example's own kinds (10 s cold); the default tier keeps the refusals
 def test_custom_component_example():
     """A linear absorber and a cubic force term added as components: they appear in the DOF
     map, the force terms and the channels; the generated kernel equals the term's plain-numpy

@@ -32,6 +32,7 @@ def test_bad_specs_are_refused_in_one_line(spec, needle, capsys, monkeypatch):
     assert len(err) == 1 and err[0].startswith(f"error: --components {spec!r}: ") and needle in err[0], err
 
 
+@pytest.mark.slow  # compiles the module of the example's own kinds (10 s cold); the default tier keeps the refusals
 def test_the_examples_topology_runs_from_the_command_line(tmp_path, monkeypatch, capsys):
     """The example's absorber and cubic spring, named on the command line: the run has their
     channels, the file records the topology, and a re-run of the file without it says so."""
