@@ -338,3 +338,36 @@ def test_a_profile_on_a_stage_is_refused(train):
                                            "operating.speed_profile.speeds": [20.0, 30.0], "solver.t_end": 0.01})
     with pytest.raises(ParameterError, match="not built for planetary stages yet"):
         simulate(setup)
+
+
+@pytest.mark.slow
+def test_a_speed_increaser_carries_the_torque_balance():
+    """The carrier drives (7 Hz), the sun is the load (28 N m): the external torque on the sun
+    turns it clockwise, so both meshes' loaded flanks are the other ones (sun_torque_sense -1,
+    docs/planetary.md, "Meshes"). The meshes stay in contact, carry the same 283.8 N on average
+    (within 1 %; measured 2e-4) and the trim, now on the carrier's drive, keeps the free rotation
+    from speeding up (quadratic part < 0.01 rad/s^2; measured 1.5e-4)."""
+    import copy
+
+    from exudyn_gearbox.parameters.loading import shipped_document
+    from exudyn_gearbox.parameters.train_loading import train_from_toml
+    from exudyn_gearbox.parameters.train_run import train_run
+
+    doc = copy.deepcopy(shipped_document(SET))
+    doc["operating"] = {"input_shaft": "carrier", "load_shaft": "sun", "input_speed": 7.0, "load_torque": T_SUN}
+    shafts = {s["name"]: s for s in doc["shafts"]}
+    for key in ("inertia", "torsional_stiffness", "torsional_damping"):
+        shafts["carrier"][f"drive_{key}"] = shafts["carrier"].pop(f"load_{key}")
+        shafts["sun"][f"load_{key}"] = shafts["sun"].pop(f"drive_{key}")
+    train = train_from_toml(doc, "speed_increaser")
+    setup = with_overrides(train_run(train), {"solver.t_end": 0.1})
+    res = simulate(setup)
+    system = system_for(setup.params, 0.1)
+    assert system.stage_info["sun_torque_sense"] == -1.0 and system.drive_trim > 0
+    keep = res.time > 0.05
+    r_b = stage_geometry(train, train.planetary[0]).sun_base_radius
+    for kind in ("sun", "ring"):
+        for n in (1, 2, 3):
+            assert res.channels[f"mesh_force_stage_{kind}{n}"][keep].mean() == pytest.approx(T_SUN / (3 * r_b), rel=0.01)
+            assert res.channels[f"mesh_contact_stage_{kind}{n}"][keep].min() == 1.0
+    assert abs(np.polyfit(res.time[keep], res.channels["theta_carrier"][keep], 2)[0]) < 0.01
