@@ -368,6 +368,7 @@ def test_a_speed_increaser_carries_the_torque_balance():
     r_b = stage_geometry(train, train.planetary[0]).sun_base_radius
     for kind in ("sun", "ring"):
         for n in (1, 2, 3):
-            assert res.channels[f"mesh_force_stage_{kind}{n}"][keep].mean() == pytest.approx(T_SUN / (3 * r_b), rel=0.01)
+            mean = res.channels[f"mesh_force_stage_{kind}{n}"][keep].mean()
+            assert mean == pytest.approx(T_SUN / (3 * r_b), rel=0.01)
             assert res.channels[f"mesh_contact_stage_{kind}{n}"][keep].min() == 1.0
     assert abs(np.polyfit(res.time[keep], res.channels["theta_carrier"][keep], 2)[0]) < 0.01
