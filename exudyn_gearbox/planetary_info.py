@@ -60,6 +60,7 @@ def planetary_info_data(setup, system, channels: bool = False) -> dict:
                   "planet_speed_hz": speeds["planet"], "mesh_frequency_hz": system.mesh_frequency,
                   "planet_pass_hz": registry.get(f"f_pp({stage.name})"),
                   "mesh_phases": {k: list(v) for k, v in system.mesh_phases.items()},
+                  "ring_sun_phase": system.stage_info["ring_sun_phase"],
                   "drive_trim_n_m": system.drive_trim},
         "meshes": meshes,
         "bearings": bearings,
@@ -86,8 +87,8 @@ def planetary_info_lines(data: dict) -> list[str]:
     pp = "" if st["planet_pass_hz"] is None else f", planet pass {st['planet_pass_hz']:.5g} Hz"
     lines.append(f"  mesh frequency {st['mesh_frequency_hz']:.5g} Hz{pp}; mesh phases of the planets [cycles]: sun "
                  f"{', '.join(f'{p:.4g}' for p in st['mesh_phases']['sun'])}, ring "
-                 f"{', '.join(f'{p:.4g}' for p in st['mesh_phases']['ring'])}; "
-                 f"drive trim {st['drive_trim_n_m']:.3g} N m")
+                 f"{', '.join(f'{p:.4g}' for p in st['mesh_phases']['ring'])}; each ring mesh "
+                 f"{st['ring_sun_phase']:.4g} cycles ahead of its sun mesh; drive trim {st['drive_trim_n_m']:.3g} N m")
     for m in data["meshes"]:
         ratio = f"contact ratio {m['contact_ratio']:.4f}, " if "contact_ratio" in m else ""
         lines.append(f"  {m['mesh']}-planet meshes ({st['mesh_model']}): {ratio}mean stiffness "

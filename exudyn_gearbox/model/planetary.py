@@ -246,6 +246,8 @@ def planetary_components(train, carrier_speed_hz: float | None = None, derived: 
                 continue
             z = sun_gear.teeth if kind == "sun" else -ring_gear.teeth
             phase0 = -s_rel * z * (psi - stage.angles[0]) / (2.0 * math.pi)
+            if kind == "ring":  # the ring mesh runs gamma_rs ahead of the planet's own sun mesh
+                phase0 += derived.get("ring_sun_phase", 0.0)
             parts.append(stage_mesh(kind, name, member, label, g, psi, pem[kind]["table"], pem[kind]["k_mean"],
                                     damping[kind], values, phase0, stage.contact_loss, pem[kind]["crack"]))
         blocks += frame_blocks(label, (f"x_{label}", f"y_{label}"), p.mass, omega, 0.0)
@@ -256,6 +258,7 @@ def planetary_components(train, carrier_speed_hz: float | None = None, derived: 
             loads += _centrifugal((f"x_{label}", f"y_{label}"), p.mass, omega, geo.centre_radius, psi)
     info = {"planetary": stage.name, "carrier_speed_hz": f_c, "sun_torque_sense": sense,
             "mesh_phases": {"sun": gamma_s, "ring": gamma_r}, "mesh_model": stage.mesh_model,
+            "ring_sun_phase": derived.get("ring_sun_phase", 0.0),
             "members": (stage.sun, stage.ring, stage.carrier),
             "planets": tuple(f"{stage.name}_p{n}" for n in range(1, stage.planets + 1))}
     parts.append(Component(name=f"stage_{stage.name}", links=tuple(links), blocks=tuple(blocks),

@@ -12,7 +12,35 @@ from dataclasses import replace
 
 import numpy as np
 
-__all__ = ["drive_trim", "planetary_physics"]
+__all__ = ["drive_trim", "pitch_point_phase", "planetary_physics", "ring_sun_phase"]
+
+
+def pitch_point_phase(table) -> float:
+    """The mesh phase [cycles, in [0, 1)] at which a tooth pair of ``table`` passes the pitch
+    point at Delta a = 0: the pinion's roll there is tan(alpha'), and a pair's pinion roll is
+    rho_1,start + phase theta_p (the header's start of contact and angular pitch; the same for
+    an external and an internal table, whose pinion is the planet)."""
+    from exudyn_gearbox.physics.mesh_table import TABLE_HEADER
+
+    data = table.kernel_data()
+    head = {name: float(data[TABLE_HEADER.offset(name)]) for name in ("pressure_angle", "rho1_start", "pitch_angle")}
+    return ((np.tan(head["pressure_angle"]) - head["rho1_start"]) / head["pitch_angle"]) % 1.0
+
+
+def ring_sun_phase(sun_table, ring_table, planet_teeth: int) -> float:
+    """gamma_rs [cycles]: how far each planet's ring-planet mesh phase runs ahead of its own
+    sun-planet mesh phase (docs/planetary.md, "Mesh phases").
+
+    A planet's sun side and ring side are half a turn apart, and its teeth meet the sun with one
+    flank (the trailing one, the sun driving) and the ring with the other: with standard teeth
+    (half a circular pitch thick at the pitch circle) a flank passes the sun's pitch point
+    pi -+ pi / z_p of planet rotation before the opposite flank of a tooth passes the ring's,
+    that is z_p / 2 -+ 1 / 2 pitches: half a mesh cycle for even z_p, 0 for odd z_p (the sign of
+    the rotation does not matter, modulo one cycle). The tables count a mesh's phase from a
+    pair's start of contact, so the offset between the two is the difference of their
+    pitch-point phases (:func:`pitch_point_phase`) plus that half or whole cycle."""
+    parity = 0.5 if planet_teeth % 2 == 0 else 0.0
+    return (pitch_point_phase(ring_table) - pitch_point_phase(sun_table) + parity) % 1.0
 
 
 def planetary_physics(train, duration: float = 0.0) -> dict:
@@ -56,7 +84,8 @@ def planetary_physics(train, duration: float = 0.0) -> dict:
             where = f"planetary.{stage.name}.planet_bearing" if label == "planet" else f"bearings.{label}"
             check_defect(b, b.defect, f"{where}.defect")
     k_re = dict(zip(hertz, bearing_hertz_constants(tuple(hertz.values())))) if hertz else {}
-    return {"meshes": meshes, "hertz_constants": k_re, "duration_s": float(duration)}
+    gamma_rs = ring_sun_phase(meshes["sun"]["table"], meshes["ring"]["table"], stage.planet.teeth) if meshes else 0.0
+    return {"meshes": meshes, "hertz_constants": k_re, "duration_s": float(duration), "ring_sun_phase": gamma_rs}
 
 
 

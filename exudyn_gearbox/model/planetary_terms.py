@@ -17,9 +17,9 @@ from the kernels every other model uses (:mod:`exudyn_gearbox.model.forces`,
 * **Mesh phases**: planet n's sun mesh runs -s z_s psi_n / 2 pi mesh cycles from planet 1's,
   its ring mesh +s z_r psi_n / 2 pi (s the sense of the sun's rotation relative to the carrier;
   Parker & Lin 2004): not reduced mod 1, so that the pair numbering of each mesh counts the
-  same sun teeth (a cracked sun tooth meets each planet in turn). The phase between a planet's
-  own sun and ring meshes (Parker & Lin's gamma_rs, from the tooth geometry) is 0: not
-  computed yet (it does not enter the mesh-phasing rule of the sun's net torque and force).
+  same sun teeth (a cracked sun tooth meets each planet in turn). Each ring mesh runs
+  gamma_rs ahead of its planet's sun mesh
+  (:func:`~exudyn_gearbox.model.planetary_physics.ring_sun_phase`).
 * **Hertz bearings**: a member's bearing is today's bearing seen from the carrier frame: inner
   ring on the member, outer ring on the housing, its resonator on the outer ring, each a point
   mass with x and y (the resonator too: a housing direction turns in the carrier frame, so a

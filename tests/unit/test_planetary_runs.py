@@ -372,3 +372,30 @@ def test_a_speed_increaser_carries_the_torque_balance():
             assert mean == pytest.approx(T_SUN / (3 * r_b), rel=0.01)
             assert res.channels[f"mesh_contact_stage_{kind}{n}"][keep].min() == 1.0
     assert abs(np.polyfit(res.time[keep], res.channels["theta_carrier"][keep], 2)[0]) < 0.01
+
+
+def test_ring_sun_phase_from_the_planets_teeth(train, system):
+    """gamma_rs (docs/planetary.md, "Mesh phases"): (1) by brute force over a planet's teeth
+    (standard teeth: flanks at 2 pi i / z_p +- pi / 2 z_p), the rotation from a flank of one side
+    at the sun's pitch point (angle pi) to a flank of the other side at the ring's (angle 0) is
+    half a pitch for even z_p and a whole one for odd z_p, either way round; (2) the sun table's
+    pitch-point phase lies in its single-pair zone (a standard external pair: approach and recess
+    each below one base pitch); (3) planet 1's ring mesh starts at gamma_rs (its own sun mesh at 0)."""
+    from exudyn_gearbox.model.planetary_physics import pitch_point_phase, ring_sun_phase
+
+    for z_p in (31, 32, 39, 40):
+        pitch = 2 * math.pi / z_p
+        side_a = np.array([2 * math.pi * i / z_p + math.pi / (2 * z_p) for i in range(z_p)])
+        side_b = np.array([2 * math.pi * i / z_p - math.pi / (2 * z_p) for i in range(z_p)])
+        for first, second in ((side_a, side_b), (side_b, side_a)):
+            # turn the planet so that first[0] sits at pi; the offsets of the other side's flanks from 0
+            offsets = ((second - first[0] + math.pi) % (2 * math.pi)) / pitch
+            frac = float(np.min(np.abs(((offsets + 0.5) % 1.0) - 0.5)))  # distance to a whole pitch
+            assert frac == pytest.approx(0.5 if z_p % 2 == 0 else 0.0, abs=1e-12), z_p
+    sun, ring = system.meshes["sun"]["table"], system.meshes["ring"]["table"]
+    assert sun.contact_pairs(pitch_point_phase(sun)) == 1
+    gamma = ring_sun_phase(sun, ring, train.planetary[0].planet.teeth)
+    assert ring_sun_phase(sun, ring, 33) == pytest.approx((gamma + 0.5) % 1.0)
+    n = system.n_dof
+    aux = auxiliary_outputs(system, 0.0, np.zeros(n), np.zeros(n))
+    assert aux["mesh_phase_stage_sun1"] == 0.0 and aux["mesh_phase_stage_ring1"] == pytest.approx(gamma, abs=1e-12)
