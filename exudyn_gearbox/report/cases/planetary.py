@@ -30,8 +30,7 @@ Expected before running:
    0.04 N with it (0.15 s run); the harmonics the rule allows are set by the mesh force's own
    spectrum and start at 0.37 N (the force at l = 1, N = 3). A factor 10 (20 dB) between the
    weakest allowed and the strongest forbidden harmonic tells the two classes apart on any
-   spectrum; measured (2026-12-24): 51 (N = 3, quick build; 94 in the full one), 522 (N = 4),
-   50 (N = 5).
+   spectrum; measured (2026-12-24, quick build): 68.5 (N = 3), 170 (N = 4), 20.9 (N = 5).
 3. **Planet-pass sidebands in the fixed sensor's signal** ``sensor_stage`` (the ring-planet
    mesh forces weighted by a Hann window of each planet's angle from a sensor on the ring,
    half-width 90 deg: McFadden & Smith 1985; :mod:`~exudyn_gearbox.analysis.planet_pass`).
@@ -48,10 +47,10 @@ Expected before running:
    the turning outer ring; its 7th harmonic, 623.5 Hz, stands beside f_m in a planet's
    ring-mesh force, 0.13 N against f_m's 0.82 N, in the carrier frame), and these lines,
    shifted by k f_c in the sensor, fall within a bin of the grid: the largest, at k = -1, is
-   0.044 N, 1/7 of the pair's smaller line (3 and 6 carrier periods alike); with linear spring
+   0.046 N, 1/5.6 of the pair's smaller line; with linear spring
    planet bearings (3e8 N/m) every excluded line within +-N f_c drops below 0.0065 N (at f_m:
    0.0048 N against a pair of 0.42 and 0.71 N, 1/87). The bound 1/3 is twice the planet
-   bearings' level. The first pair agrees with N |c_k| A_l to 0.7 % (measured, 3 and 6 periods); 10 % is about what a
+   bearings' level. The first pair agrees with N |c_k| A_l to 1 % (measured); 10 % is about what a
    planet-bearing line of the excluded lines' size would shift the weaker line by if it fell
    on its bin.
 4. **Torque balance.** The mean sun-planet and ring-planet mesh force of every planet equals
