@@ -58,3 +58,21 @@ def run_cli():
         return subprocess.CompletedProcess(list(args), code, out.getvalue(), err.getvalue())
 
     return run
+
+
+@pytest.fixture(scope="session")
+def sweep_in_process():
+    """A function ``(spec, folder) -> SweepResult``: every case of a loaded sweep spec run in this
+    process (the engine's ``run_case`` and ``_record``, no cluster), written to ``folder``."""
+    def run(spec, folder):
+        from exudyn_gearbox.sweep import SweepResult
+        from exudyn_gearbox.sweep.dataset import DatasetWriter
+        from exudyn_gearbox.sweep.engine import _record, run_case
+
+        writer = DatasetWriter(folder, spec)
+        for case in spec.cases:
+            _record(spec, writer, case, run_case(case.setup, spec.channels, spec.sample_rate))
+        writer.close()
+        return SweepResult.open(folder)
+
+    return run

@@ -44,19 +44,12 @@ def _torque_balance(planets: int) -> float:
 
 
 @pytest.fixture(scope="module")
-def planet_sweep(tmp_path_factory):
-    from exudyn_gearbox.sweep.dataset import DatasetWriter
-    from exudyn_gearbox.sweep.engine import _record, run_case
-
+def planet_sweep(tmp_path_factory, sweep_in_process):
     tmp = tmp_path_factory.mktemp("planet_sweep")
     path = tmp / "spec.toml"
     path.write_text(SPEC)
     spec = load_spec(path)
-    writer = DatasetWriter(tmp / "out", spec)
-    for case in spec.cases:
-        _record(spec, writer, case, run_case(case.setup, spec.channels, spec.sample_rate))
-    writer.close()
-    return spec, SweepResult.open(tmp / "out")
+    return spec, sweep_in_process(spec, tmp / "out")
 
 
 @pytest.mark.slow

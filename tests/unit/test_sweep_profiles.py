@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from exudyn_gearbox.errors import ParameterError
-from exudyn_gearbox.sweep import SweepResult, load_spec
+from exudyn_gearbox.sweep import load_spec
 
 SPEC = """
 base = "default"
@@ -32,17 +32,10 @@ def _spec(tmp_path, text=SPEC):
 
 
 @pytest.fixture(scope="module")
-def profile_sweep(tmp_path_factory):
-    from exudyn_gearbox.sweep.dataset import DatasetWriter
-    from exudyn_gearbox.sweep.engine import _record, run_case
-
+def profile_sweep(tmp_path_factory, sweep_in_process):
     tmp = tmp_path_factory.mktemp("profile_sweep")
     spec = _spec(tmp)
-    writer = DatasetWriter(tmp / "out", spec)
-    for case in spec.cases:
-        _record(spec, writer, case, run_case(case.setup, spec.channels, spec.sample_rate))
-    writer.close()
-    return spec, SweepResult.open(tmp / "out")
+    return spec, sweep_in_process(spec, tmp / "out")
 
 
 def test_cases_carry_the_profile(profile_sweep):
