@@ -288,6 +288,7 @@ def spec_from_dict(raw: dict, folder: Path | None = None, text: str = "", name: 
     if transient >= t_end:
         raise ParameterError(f"outputs.transient = {transient!r} s: must be shorter than solver.t_end = {t_end!r} s")
     _check_outputs(channels, rate, float(transient), features, base_run)  # once, before the cases
+    _check_structures(channels, rate, base_run, axes)
     combinations = [{**{k: fixed[k] for k in joint}, **c}
                     for c in axis_combinations(axes, random_paths, combine)]
     cases = _validated_cases(base_run, combinations, backend, progress)
@@ -389,6 +390,28 @@ def _is_number(text: str) -> bool:
     except ValueError:
         return False
     return True
+
+
+STRUCTURAL_AXIS = re.compile(r"^planetary\.[^.]+\.planets$")
+"""Axes that change a model's DOFs and channels (a stage's planet count): the channels must
+exist in each of their values' models, not only in the base's."""
+
+
+def _check_structures(channels: tuple, rate: float | None, base_run, axes: dict) -> None:
+    """Refuse, before any case runs, a channel that one value of a structural axis
+    (:data:`STRUCTURAL_AXIS`) does not have: every case stores the same channels."""
+    from exudyn_gearbox.outputs import OutputSpec, resolve
+    from exudyn_gearbox.simulation import system_for, with_overrides
+
+    for path, values in axes.items():
+        if not STRUCTURAL_AXIS.match(path):
+            continue
+        for value in dict.fromkeys(values):
+            run = with_overrides(base_run, {path: value})
+            try:
+                resolve(OutputSpec(channels, rate), system_for(run.params, run.solver.t_end), run.solver)
+            except ParameterError as exc:
+                raise ParameterError(f"outputs.channels with {path} = {value!r}: {exc}") from None
 
 
 def _check_outputs(channels: tuple, rate: float | None, transient: float, features: tuple, base_run) -> None:

@@ -109,3 +109,22 @@ def test_sweep_command_runs_the_planet_counts(tmp_path):
     assert summary["counts"] == {"complete": 3, "failed": 0, "pending": 0}
     features = SweepResult.open(tmp_path / "out").features
     assert list(features["planetary.stage.planets"]) == [3, 4, 5]
+
+
+@pytest.mark.slow  # builds the 3- and 5-planet models: a few seconds
+def test_a_channel_some_planet_counts_lack_is_refused_before_the_cases(tmp_path):
+    """Every case stores the same channels: with a 5-planet base and planets = [3, 5], planet 5's
+    mesh force is refused when the spec is loaded, naming the axis value that lacks it (it
+    failed in the 3-planet case at run time before)."""
+    from importlib.resources import files
+
+    text = (files("exudyn_gearbox.parameters") / "sets" / "planetary.toml").read_text()
+    assert "\nplanets = 3\n" in text
+    (tmp_path / "p5.toml").write_text(text.replace("\nplanets = 3\n", "\nplanets = 5\n"))
+    spec = tmp_path / "spec.toml"
+    spec.write_text('base = "p5.toml"\n[set]\n"solver.t_end" = 0.02\n[axes]\n"planetary.stage.planets" = [3, 5]\n'
+                    '[outputs]\nchannels = ["mesh_force_stage_sun5"]\nsample_rate = 100000.0\ntransient = 0.01\n'
+                    'features = ["rms"]\n')
+    with pytest.raises(ParameterError, match=r"planetary.stage.planets = 3: channel 'mesh_force_stage_sun5' does "
+                                             "not exist"):
+        load_spec(spec)
