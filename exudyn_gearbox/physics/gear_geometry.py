@@ -105,6 +105,19 @@ class PairDimensions:
         """2 pi / z1 [rad]: pinion (planet) rotation, and roll-angle advance, per mesh period."""
         return 2.0 * math.pi / self.teeth_pinion
 
+    def mesh_frequency(self, pinion_speed_hz: float) -> float:
+        """Mesh frequency f_m = z1 f_1 (Eq. 24) [Hz] for the pinion turning at ``pinion_speed_hz``
+        (the paper's input shaft f_r1; of an internal pair the planet relative to the carrier)."""
+        return float(self.teeth_pinion * pinion_speed_hz)
+
+    @staticmethod
+    def _pick(member: str, pinion_value, gear_value):
+        if member == "pinion":
+            return pinion_value
+        if member == "gear":
+            return gear_value
+        raise ValueError(f"member = {member!r}: must be 'pinion' or 'gear'")
+
 
 @dataclass(frozen=True)
 class GearPairGeometry(PairDimensions):
@@ -245,22 +258,9 @@ class GearPairGeometry(PairDimensions):
                                         (self.addendum_radius_pinion, self.addendum_radius_gear),
                                         self.line_of_action_length(delta_a), self.base_pitch)
 
-    def mesh_frequency(self, input_speed_hz: float) -> float:
-        """Mesh frequency f_m = z1 f_r1 (Eq. 24) [Hz]."""
-        return float(self.teeth_pinion * input_speed_hz)
-
     def output_speed(self, input_speed_hz: float) -> float:
         """Output shaft rotation frequency f_r2 = f_r1 z1 / z2 (Eq. 6) [Hz]."""
         return float(input_speed_hz * self.teeth_pinion / self.teeth_gear)
-
-    @staticmethod
-    def _pick(member: str, pinion_value, gear_value):
-        if member == "pinion":
-            return pinion_value
-        if member == "gear":
-            return gear_value
-        raise ValueError(f"member = {member!r}: must be 'pinion' or 'gear'")
-
 
 @njit
 def operating_geometry(center_distance, base_radius_sum, rb1, rb2, rho2_max, delta_a):

@@ -156,18 +156,6 @@ class InternalPairGeometry(PairDimensions):
         tip's intersection with the line of action."""
         return self.contact_ratio(delta_a) * self.base_pitch
 
-    def mesh_frequency(self, planet_speed_hz: float) -> float:
-        """f_m = z1 f_planet (planet speed relative to the carrier) [Hz]."""
-        return float(self.teeth_pinion * planet_speed_hz)
-
-    @staticmethod
-    def _pick(member: str, pinion_value, gear_value):
-        if member == "pinion":
-            return pinion_value
-        if member == "gear":
-            return gear_value
-        raise ValueError(f"member = {member!r}: must be 'pinion' or 'gear'")
-
 
 def internal_pair_limits(gear: GearParams, geometry: InternalPairGeometry | None = None) -> dict:
     """The numbers behind :func:`check_internal_pair` (never raises for them).
