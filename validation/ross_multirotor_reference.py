@@ -77,7 +77,16 @@ def case_overrides() -> dict:
         "shafts.torsional_damping_input": 0.0, "shafts.torsional_damping_output": 0.0,
         "operating.load_torque": 0.0,
     }
-    for j in "1234":
+    out.update(linear_bearing_overrides("1234"))
+    return out
+
+
+def linear_bearing_overrides(labels) -> dict:
+    """The override paths that make each bearing of ``labels`` ("1234") an undamped linear
+    spring of BEARING_STIFFNESS between rings, its outer ring held (HOUSING_STIFFNESS): ROSS's
+    bearing to ground."""
+    out = {}
+    for j in labels:
         out.update({f"bearings.{j}.model": "linear", f"bearings.{j}.linear_stiffness": BEARING_STIFFNESS,
                     f"bearings.{j}.linear_damping": 0.0,
                     f"bearings.{j}.stiffness_outer_x": HOUSING_STIFFNESS,

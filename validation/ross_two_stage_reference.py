@@ -47,12 +47,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from ross_multirotor_reference import (  # noqa: E402 - the flexible case's constants, one copy
-    BEARING_STIFFNESS,
     CASE_SPEED_HZ,
     F_MAX_HZ,
-    HOUSING_STIFFNESS,
     MESH_STIFFNESS,
     SPEED_HZ,
+    linear_bearing_overrides,
     report_and_store,
     shaft_elements,
 )
@@ -72,13 +71,7 @@ def case_overrides() -> dict:
         out.update({f"meshes.{mesh}.mesh_model": "constant", f"meshes.{mesh}.constant_mesh_stiffness": MESH_STIFFNESS,
                     f"meshes.{mesh}.mesh_damping_ratio": 0.0, f"meshes.{mesh}.te_amplitude": 0.0,
                     f"meshes.{mesh}.te_mean": 0.0})
-    for j in "123456":
-        out.update({f"bearings.{j}.model": "linear", f"bearings.{j}.linear_stiffness": BEARING_STIFFNESS,
-                    f"bearings.{j}.linear_damping": 0.0,
-                    f"bearings.{j}.stiffness_outer_x": HOUSING_STIFFNESS,
-                    f"bearings.{j}.stiffness_outer_y": HOUSING_STIFFNESS,
-                    f"bearings.{j}.damping_outer_x": 0.0, f"bearings.{j}.damping_outer_y": 0.0,
-                    f"bearings.{j}.damping_resonator": 0.0})
+    out.update(linear_bearing_overrides("123456"))
     return out
 
 
