@@ -253,7 +253,7 @@ def named_frequencies(source) -> FrequencyRegistry:
     bearings = []
     for b in train.bearings:
         f = characteristic_frequencies(b.params, abs(speeds[b.shaft]))
-        bearings.append((b.label, {"ftf": f.ftf, "bpfo": f.bpfo, "bpfi": f.bpfi, "bsf": f.bsf}))
+        bearings.append((b.label, f.lines()))
     op = train.operating
     return frequency_registry(speeds, meshes, bearings, op.input_shaft, op.load_shaft)
 
@@ -262,15 +262,14 @@ def planetary_frequencies(train) -> FrequencyRegistry:
     """The registry of a train of planetary stages (module docstring): each member's
     ``f_r(<shaft>)``, ``f_r1``, ``f_r2``, and per stage ``f_m(<s>)`` and the
     :data:`PLANETARY_LINES` (``f_m`` too for a train of one stage)."""
-    from exudyn_gearbox.parameters.planetary import stage_gear
-    from exudyn_gearbox.parameters.planetary_kinematics import stage_speeds
+    from exudyn_gearbox.parameters.planetary_kinematics import stage_mesh_frequency, stage_speeds
 
     shafts, meshes, lines = {}, {}, []
     for stage in train.planetary:
         f = stage_speeds(train, stage)
         shafts.update({getattr(stage, m): f[m] for m in ("sun", "ring", "carrier")})
-        z_r, z_p = stage_gear(train, stage, "ring").teeth, stage.planet.teeth
-        f_m = z_r * abs(f["ring"] - f["carrier"])
+        z_p = stage.planet.teeth
+        f_m = stage_mesh_frequency(train, stage, f)
         meshes[stage.name] = f_m
         n = stage.planets
         values = {"f_p": abs(f["planet"]), "f_pp": n * abs(f["carrier"] - f["ring"]),
@@ -295,16 +294,12 @@ def planetary_bearing_lines(train) -> list[tuple[str, dict]]:
 
     stage = train.planetary[0]
     f = stage_speeds(train, stage)
-    role = {stage.sun: "sun", stage.ring: "ring", stage.carrier: "carrier"}
+    role = stage.roles
     out = [(b.label, b.params, abs(f[role[b.shaft]])) for b in train.bearings if b.model == "hertz"]
     if stage.planet_bearing.model == "hertz":
         out += [(f"{stage.name}_p{n}", stage.planet_bearing.params, abs(f["planet"] - f["carrier"]))
                 for n in range(1, stage.planets + 1)]
-    lines = []
-    for label, params, speed in out:
-        c = characteristic_frequencies(params, speed)
-        lines.append((label, {"ftf": c.ftf, "bpfo": c.bpfo, "bpfi": c.bpfi, "bsf": c.bsf}))
-    return lines
+    return [(label, characteristic_frequencies(params, speed).lines()) for label, params, speed in out]
 
 
 def registry_of_metadata(metadata: dict | None) -> FrequencyRegistry:

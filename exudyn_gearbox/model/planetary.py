@@ -50,11 +50,12 @@ from exudyn_gearbox.model.gearbox import rotor_inertia
 from exudyn_gearbox.model.system import GearboxSystem
 from exudyn_gearbox.model.train_components import TrainSwitches
 from exudyn_gearbox.model.planetary_physics import drive_trim, planetary_physics
-from exudyn_gearbox.model.planetary_terms import frame_blocks, member_bearing, planet_bearing, stage_mesh
+from exudyn_gearbox.model.planetary_terms import frame_blocks, member_bearing, pin_block, planet_bearing, stage_mesh
 from exudyn_gearbox.parameters.planetary import stage_gear
 from exudyn_gearbox.parameters.planetary_kinematics import (
     mesh_phases,
     stage_geometry,
+    stage_mesh_frequency,
     stage_speeds,
     stage_torques,
     sun_torque_sense,
@@ -173,11 +174,11 @@ def _member_parts(train, stage, derived: dict, speeds: dict, torques: dict, omeg
     return parts, links, blocks, inertias
 
 
-def _mesh_values(train, stage, derived: dict, speeds: dict, geo) -> dict:
+def _mesh_values(train, stage, speeds: dict, geo) -> dict:
     """The header values every time-varying mesh of the stage shares (frequency, centre
     distance, the sun's teeth and base pitch, the feedback gain)."""
     z_s = stage_gear(train, stage, "sun").teeth
-    return {"mesh_frequency": z_s * abs(speeds["sun"] - speeds["carrier"]), "center_distance": geo.centre_radius,
+    return {"mesh_frequency": stage_mesh_frequency(train, stage, speeds), "center_distance": geo.centre_radius,
             "feedback_gain": float(train.feedback_gain), "backlash_slope": 2.0 * math.sin(geo.pressure_angle),
             "teeth_pinion": float(z_s), "teeth_gear": float(stage.planet.teeth),
             "base_pitch": 2.0 * math.pi * geo.sun_base_radius / z_s}
@@ -211,7 +212,7 @@ def planetary_components(train, carrier_speed_hz: float | None = None, derived: 
     damping = {kind: 2.0 * stage.mesh_damping_ratio * math.sqrt(k_of[kind] * _equivalent_inertia(
         inertias[getattr(stage, kind)], getattr(geo, f"{kind}_base_radius"), p.inertia, geo.planet_base_radius))
         for kind in ("sun", "ring")}
-    values = _mesh_values(train, stage, derived, speeds, geo) if pem else {}
+    values = _mesh_values(train, stage, speeds, geo) if pem else {}
     carrier = stage.carrier
     sense = sun_torque_sense(train, stage)
     s_rel = math.copysign(1.0, speeds["sun"] - speeds["carrier"])  # the sun's sense relative to the carrier
@@ -223,13 +224,8 @@ def planetary_components(train, carrier_speed_hz: float | None = None, derived: 
         label = f"{stage.name}_p{n}"
         parts.append(_body(label, f"planet_{label}", p.mass, p.inertia))
         if bearing.model == "spring":
-            b = np.array([[1.0, 0.0, -1.0, 0.0, geo.centre_radius * math.sin(psi)],
-                          [0.0, 1.0, 0.0, -1.0, -geo.centre_radius * math.cos(psi)]])
-            btb = b.T @ b
-            blocks.append(ElementBlock(f"bearing_{label}", (f"x_{label}", f"y_{label}", f"x_{carrier}",
-                                                            f"y_{carrier}", f"theta_{carrier}"),
-                                       stiffness=bearing.stiffness * btb,
-                                       damping=bearing.damping * btb if bearing.damping else None, group="shaft"))
+            blocks.append(pin_block(f"bearing_{label}", (f"x_{label}", f"y_{label}"), carrier, geo.centre_radius, psi,
+                                    bearing.stiffness, bearing.damping))
         else:
             bp = bearing.params if n == stage.defect_planet else replace(bearing.params, defect=None)
             w_o = 2.0 * math.pi * f_rel  # the outer ring (in the planet) relative to the pin
@@ -290,7 +286,7 @@ def _pin_preload(stage, bearing, mass: float, omega: float, radius: float, f_c: 
 
 
 def _speed(speeds: dict, stage, shaft: str) -> float:
-    role = {stage.sun: "sun", stage.ring: "ring", stage.carrier: "carrier"}[shaft]
+    role = stage.roles[shaft]
     return speeds[role]
 
 
@@ -299,8 +295,9 @@ NOT_BUILT = ("planetary.stage.mesh_model = 'constant': the stage's meshes have c
 
 
 class _NoMeshTable:
-    """The mesh table of a planetary system: it has none (constant-stiffness meshes as linear
-    blocks). What reads one (a run's start, the static equilibrium) gets :data:`NOT_BUILT`."""
+    """The mesh table of a planetary system with constant-stiffness meshes (linear blocks): it
+    has none. What reads one (``info --mesh-stiffness``, a case of the paper's one-pair format)
+    gets :data:`NOT_BUILT`."""
 
     def __getattr__(self, name: str):
         if name.startswith("__"):
@@ -310,8 +307,10 @@ class _NoMeshTable:
 
 @dataclass(frozen=True, eq=False)
 class PlanetarySystem(TrainSwitches, GearboxSystem):
-    """The :class:`GearboxSystem` of a train of planetary stages (linear: no force term, no
-    mesh table). ``carrier_speed_hz`` is the speed of the frame the model is written in."""
+    """The :class:`GearboxSystem` of a train of planetary stages (linear with constant meshes
+    and spring bearings; with potential-energy meshes ``geometry`` and ``mesh_table`` are the
+    sun-planet pair's, ``meshes`` both pairs' derived physics). ``carrier_speed_hz`` is the
+    speed of the frame the model is written in."""
 
     carrier_speed_hz: float = 0.0
     speeds: dict | None = None
@@ -332,9 +331,8 @@ class PlanetarySystem(TrainSwitches, GearboxSystem):
 
     @property
     def mesh_frequency(self) -> float:
-        """f_m = z_r |f_r - f_c| [Hz] (the carrier relative to the ring, Parker & Lin)."""
-        z_r = stage_gear(self.params, self.stage, "ring").teeth
-        return z_r * abs(self.speeds["ring"] - self.speeds["carrier"])
+        """f_m [Hz] (:func:`~exudyn_gearbox.parameters.planetary_kinematics.stage_mesh_frequency`)."""
+        return stage_mesh_frequency(self.params, self.stage, self.speeds)
 
     @cached_property
     def channels(self):

@@ -45,7 +45,8 @@ from exudyn_gearbox.model.forces import BEARING_AUX, BEARING_LAYOUT, bearing_dat
 from exudyn_gearbox.model.gearbox import gear_mesh
 from exudyn_gearbox.physics.bearing_defects import LOCATION_CODE
 
-__all__ = ["ROTATING", "frame_blocks", "member_bearing", "planet_bearing", "stage_mesh", "stationary_damper"]
+__all__ = ["ROTATING", "frame_blocks", "member_bearing", "pin_block", "planet_bearing", "stage_mesh",
+           "stationary_damper"]
 
 ROTATING = np.array([[0.0, -1.0], [1.0, 0.0]])
 """z x (.) in the plane: the matrix of the Coriolis and circulatory terms."""
@@ -106,6 +107,20 @@ def stage_mesh(kind: str, name: str, member: str, planet: str, geo: dict, psi: f
     other = ((f"x_{planet}", f"y_{planet}"),) * 2
     return gear_mesh(member, planet, own, other, header, table.kernel_data(), k_mean, crack=crack, name=name,
                      suffix=name[len("mesh"):], contact_set=False)
+
+
+def pin_block(name: str, point: tuple[str, str], carrier: str, centre_radius: float, psi: float,
+              stiffness: float, damping: float) -> ElementBlock:
+    """An isotropic spring k [N/m] and damper c [N s/m] between the point ``point`` (its x, y
+    DOFs) and the pin at R_c (cos psi, sin psi) on the carrier body ``carrier``: K = k B^T B,
+    C = c B^T B over (x, y, x_c, y_c, theta_c), B the point's displacement relative to the pin,
+    (x - x_c + R_c sin psi theta_c, y - y_c - R_c cos psi theta_c). The damper turns with the
+    carrier (it acts on B's rate)."""
+    b = np.array([[1.0, 0.0, -1.0, 0.0, centre_radius * math.sin(psi)],
+                  [0.0, 1.0, 0.0, -1.0, -centre_radius * math.cos(psi)]])
+    btb = b.T @ b
+    return ElementBlock(name, tuple(point) + (f"x_{carrier}", f"y_{carrier}", f"theta_{carrier}"),
+                        stiffness=stiffness * btb, damping=damping * btb if damping else None, group="shaft")
 
 
 def _isotropic(where: str, b, *pairs: tuple[str, str]) -> None:
@@ -201,13 +216,7 @@ def planet_bearing(label: str, where: str, b, planet: str, carrier: str, centre_
     xs, ys, xp, yp = f"x_s_{j}", f"y_s_{j}", f"x_p_{j}", f"y_p_{j}"
     term = _contact_term(j, f"_{j}", where, b, k_re, cage_speed, {"inner": 0.0, "outer": planet_speed},
                          (xs, ys, xp, yp), duration)
-    # the inner ring on the pin R_c (cos psi, sin psi) of the carrier: B (x_s, y_s, x_c, y_c, theta_c)
-    pin = np.array([[1.0, 0.0, -1.0, 0.0, centre_radius * math.sin(psi)],
-                    [0.0, 1.0, 0.0, -1.0, -centre_radius * math.cos(psi)]])
-    btb = pin.T @ pin
-    blocks = [ElementBlock(f"pin_{j}", (xs, ys, f"x_{carrier}", f"y_{carrier}", f"theta_{carrier}"),
-                           stiffness=b.stiffness_inner_x * btb,
-                           damping=b.damping_inner_x * btb if b.damping_inner_x else None, group="shaft")]
+    blocks = [pin_block(f"pin_{j}", (xs, ys), carrier, centre_radius, psi, b.stiffness_inner_x, b.damping_inner_x)]
     blocks += frame_blocks(f"s_{j}", (xs, ys), b.mass_inner, omega, 0.0)
     blocks += frame_blocks(f"p_{j}", (xp, yp), b.mass_outer, omega, 0.0)
     links = [LinearLink(f"k_p{q}_{j}", f"{q}_p_{j}", f"{q}_{planet}", b.stiffness_outer_x, b.damping_outer_x,

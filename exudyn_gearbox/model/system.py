@@ -220,7 +220,7 @@ class GearboxSystem:
         out = []
         for c in self.bearing_components:
             f = characteristic_frequencies(c.info["bearing"], c.info["shaft_speed_hz"])
-            out.append({"ftf": f.ftf, "bpfo": f.bpfo, "bpfi": f.bpfi, "bsf": f.bsf})
+            out.append(f.lines())
         return out
 
     # --- linear structure -----------------------------------------------------------------

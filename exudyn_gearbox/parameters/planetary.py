@@ -273,6 +273,11 @@ class TrainPlanetary:
                                  "'consistent' geometry (the line of action from the pressure angle)")
 
     @property
+    def roles(self) -> dict[str, str]:
+        """Member shaft name -> its role, ``"sun"``, ``"ring"`` or ``"carrier"``."""
+        return {self.sun: "sun", self.ring: "ring", self.carrier: "carrier"}
+
+    @property
     def angles(self) -> tuple[float, ...]:
         """The planets' angles psi_n [rad] on the carrier (equally spaced if none are given)."""
         if self.angles_deg is None:

@@ -137,12 +137,22 @@ def stage_speeds(train, stage) -> dict[str, float]:
     from exudyn_gearbox.parameters.planetary import stage_gear
 
     op = train.operating
-    role = {stage.sun: "sun", stage.ring: "ring", stage.carrier: "carrier"}
+    role = stage.roles
     held = next(role[s] for s in role if s not in (op.input_shaft, op.load_shaft))
     z_s, z_r = stage_gear(train, stage, "sun").teeth, stage_gear(train, stage, "ring").teeth
     speeds = {k: float(v) for k, v in member_speeds(z_s, z_r, role[op.input_shaft], float(op.input_speed),
                                                     held).items()}
     return {**speeds, "planet": planet_speed(z_s, stage.planet.teeth, speeds)}
+
+
+def stage_mesh_frequency(train, stage, speeds: dict | None = None) -> float:
+    """f_m = z_r |f_r - f_c| [Hz] (the carrier relative to the ring, Parker & Lin; = z_s |f_s -
+    f_c| by Willis' equation), of ``speeds`` (default :func:`stage_speeds`): the rate of every
+    mesh of the stage in the carrier frame."""
+    from exudyn_gearbox.parameters.planetary import stage_gear
+
+    f = stage_speeds(train, stage) if speeds is None else speeds
+    return stage_gear(train, stage, "ring").teeth * abs(f["ring"] - f["carrier"])
 
 
 def stage_layout(train):
@@ -154,7 +164,7 @@ def stage_layout(train):
 
     stage = train.planetary[0]
     op = train.operating
-    role = {stage.sun: "sun", stage.ring: "ring", stage.carrier: "carrier"}
+    role = stage.roles
     held = next(s for s in role if s not in (op.input_shaft, op.load_shaft))
     z_s, z_r = stage_gear(train, stage, "sun").teeth, stage_gear(train, stage, "ring").teeth
     ratios = member_speeds(z_s, z_r, role[op.input_shaft], Fraction(1), role[held])
@@ -173,7 +183,7 @@ def stage_torques(train, load_torque: float | None = None) -> dict[str, float]:
     op = train.operating
     t_load = float(op.load_torque if load_torque is None else load_torque)
     speeds = stage_speeds(train, stage)
-    role = {stage.sun: "sun", stage.ring: "ring", stage.carrier: "carrier"}
+    role = stage.roles
     f_in, f_load = speeds[role[op.input_shaft]], speeds[role[op.load_shaft]]
     t_in = float(op.input_torque) if op.input_torque is not None else t_load * abs(f_load / f_in)
     held = next(s for s in role if s not in (op.input_shaft, op.load_shaft))
@@ -187,7 +197,7 @@ def sun_torque_sense(train, stage) -> float:
     is driven in its sense of rotation, the load member braked against it, the held member
     carries the reaction (the three sum to zero); no load: the input's sense."""
     op = train.operating
-    role = {stage.sun: "sun", stage.ring: "ring", stage.carrier: "carrier"}
+    role = stage.roles
     speeds = stage_speeds(train, stage)
     torques = stage_torques(train)
     sense = {op.input_shaft: math.copysign(1.0, speeds[role[op.input_shaft]]),

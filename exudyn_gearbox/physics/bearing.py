@@ -283,6 +283,11 @@ class BearingFrequencies:
     bpfi: float
     bsf: float
 
+    def lines(self) -> dict[str, float]:
+        """``{"ftf", "bpfo", "bpfi", "bsf"}`` [Hz]: the form a result's metadata and the
+        named-frequency registry take them in."""
+        return {"ftf": self.ftf, "bpfo": self.bpfo, "bpfi": self.bpfi, "bsf": self.bsf}
+
 
 def characteristic_frequencies(bearing: BearingParams, shaft_speed_hz: float) -> BearingFrequencies:
     """FTF, BPFO, BPFI and BSF for the inner ring at ``shaft_speed_hz``, outer ring fixed.
